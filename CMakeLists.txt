@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.22)
+project(ringshear VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(RINGSHEAR_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" ON)
+option(RINGSHEAR_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+# Every executable lands in build/<preset>/bin; the release preset builds in build/ so that
+# acceptance checks can call build/bin/...
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(Catch2 2 REQUIRED)
+
+add_library(ringshear_warnings INTERFACE)
+target_compile_options(ringshear_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                                                    -Wno-sign-conversion
+                                                    # GCC 12 false positives on std::string concatenation (GCC bug 105329)
+                                                    -Wno-restrict)
+if(RINGSHEAR_WARNINGS_AS_ERRORS)
+  target_compile_options(ringshear_warnings INTERFACE -Werror)
+endif()
+if(RINGSHEAR_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Git commit recorded in every output (provenance).
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE RINGSHEAR_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT RINGSHEAR_GIT_COMMIT)
+  set(RINGSHEAR_GIT_COMMIT "unknown")
+endif()
+
+add_subdirectory(dem)
+
+enable_testing()
+add_subdirectory(tests)

@@ -1,0 +1,90 @@
+#include "dem/averaging.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dem {
+
+namespace {
+// Orthonormal frame (e_r, e_theta, e_z) at point x about the axis; rows of the returned matrix.
+Mat3 cylindrical_basis(const Vec3& x, const Vec3& axis_point, const Vec3& axis) {
+  const Vec3 ez = axis.normalized();
+  Vec3 rel = x - axis_point;
+  Vec3 er = rel - rel.dot(ez) * ez;
+  const double rn = er.norm();
+  if (rn == 0.0) {
+    er = ez.unitOrthogonal();
+  } else {
+    er /= rn;
+  }
+  const Vec3 et = ez.cross(er);
+  Mat3 b;
+  b.row(0) = er;
+  b.row(1) = et;
+  b.row(2) = ez;
+  return b;
+}
+}  // namespace
+
+Mat3 contact_stress(const World& w, double volume, const StressOptions& opt) {
+  if (!(volume > 0.0)) throw DemError("contact_stress: volume must be > 0");
+  const Particles& P = w.particles;
+  const NeighbourData& nb = w.nb;
+  Mat3 sum = Mat3::Zero();
+  if (!nb.valid) return sum;
+  const bool cyl = opt.frame == StressFrame::cylindrical;
+  auto add = [&](const Vec3& f, const Vec3& l, const Vec3& point) {
+    if (opt.inside && !opt.inside(point)) return;
+    if (cyl) {
+      const Mat3 b = cylindrical_basis(point, opt.axis_point, opt.axis);
+      sum += (b * f) * (b * l).transpose();
+    } else {
+      sum += f * l.transpose();
+    }
+  };
+  for (Index i = 0; i < P.size(); ++i) {
+    for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p) {
+      if (!nb.pair_active[p]) continue;
+      const Index j = nb.pair_j[p];
+      const Vec3 l = P.x[j] - P.x[i];  // body 1 = i, body 2 = j
+      const Vec3 f = -nb.pair_force[p];  // force on j by i
+      const double ln = l.norm();
+      const Vec3 point = P.x[i] + l * (P.radius[i] / (P.radius[i] + P.radius[j])) * (ln > 0 ? 1.0 : 0.0);
+      add(f, l, point);
+    }
+    if (opt.include_walls)
+      for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
+        if (!nb.wall_active[q]) continue;
+        add(-nb.wall_force[q], nb.wall_point[q] - P.x[i], nb.wall_point[q]);
+      }
+  }
+  return -sum / volume;
+}
+
+double deviatoric_stress_q(const Mat3& s) {
+  const double j2 = ((s(0, 0) - s(1, 1)) * (s(0, 0) - s(1, 1)) + (s(1, 1) - s(2, 2)) * (s(1, 1) - s(2, 2)) +
+                     (s(2, 2) - s(0, 0)) * (s(2, 2) - s(0, 0))) /
+                        6.0 +
+                    0.25 * ((s(0, 1) + s(1, 0)) * (s(0, 1) + s(1, 0)) + (s(1, 2) + s(2, 1)) * (s(1, 2) + s(2, 1)) +
+                            (s(2, 0) + s(0, 2)) * (s(2, 0) + s(0, 2)));
+  return std::sqrt(3.0 * j2);
+}
+
+double mean_stress_p(const Mat3& s) { return -s.trace() / 3.0; }
+
+double lens_volume(double r1, double r2, double d) {
+  if (d >= r1 + r2) return 0.0;
+  const double rmin = std::min(r1, r2);
+  if (d <= std::abs(r1 - r2)) return 4.0 / 3.0 * kPi * rmin * rmin * rmin;
+  const double s = r1 + r2 - d;
+  return kPi * s * s * (d * d + 2.0 * d * (r1 + r2) - 3.0 * (r1 - r2) * (r1 - r2)) / (12.0 * d);
+}
+
+double solid_volume_in_sphere(const World& w, const Vec3& c, double rm) {
+  const Particles& P = w.particles;
+  double v = 0.0;
+  for (Index i = 0; i < P.size(); ++i) v += lens_volume(P.radius[i], rm, (P.x[i] - c).norm());
+  return v;
+}
+
+}  // namespace dem

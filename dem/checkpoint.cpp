@@ -1,0 +1,283 @@
+#include "dem/checkpoint.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <type_traits>
+
+namespace dem {
+
+namespace {
+
+constexpr char kMagic[8] = {'R', 'S', 'H', 'R', 'C', 'K', 'P', 'T'};
+
+std::uint64_t fnv1a(const std::string& s) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+struct Writer {
+  std::string out;
+  template <class T>
+  void pod(const T& v) {
+    out.append(reinterpret_cast<const char*>(&v), sizeof(T));
+  }
+  template <class T>
+  void vec(const std::vector<T>& v) {
+    pod(static_cast<std::uint64_t>(v.size()));
+    if (!v.empty()) out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+  }
+  void str(const std::string& s) {
+    pod(static_cast<std::uint64_t>(s.size()));
+    out.append(s);
+  }
+};
+
+struct Reader {
+  const std::string& in;
+  std::size_t pos = 0;
+  void need(std::size_t n) {
+    if (pos + n > in.size()) throw DemError("checkpoint payload truncated");
+  }
+  template <class T>
+  void pod(T& v) {
+    need(sizeof(T));
+    std::memcpy(static_cast<void*>(&v), in.data() + pos, sizeof(T));
+    pos += sizeof(T);
+  }
+  template <class T>
+  void vec(std::vector<T>& v) {
+    std::uint64_t n = 0;
+    pod(n);
+    need(n * sizeof(T));
+    v.resize(n);
+    if (n) std::memcpy(static_cast<void*>(v.data()), in.data() + pos, n * sizeof(T));
+    pos += n * sizeof(T);
+  }
+  void str(std::string& s) {
+    std::uint64_t n = 0;
+    pod(n);
+    need(n);
+    s.assign(in.data() + pos, n);
+    pos += n;
+  }
+};
+
+// Vec3/Mat3 are plain arrays of doubles; ContactHistory is two Vec3.
+static_assert(sizeof(Vec3) == 3 * sizeof(double));
+static_assert(sizeof(ContactHistory) == 6 * sizeof(double));
+
+void write_world(Writer& o, const World& w) {
+  o.pod(w.time);
+  o.pod(w.step_count);
+  o.pod(w.dt);
+  o.pod(w.gravity);
+  o.pod(w.model);
+  o.pod(w.neighbour);
+  o.pod(w.fixed_particles);
+  const Particles& P = w.particles;
+  o.vec(P.x);
+  o.vec(P.v);
+  o.vec(P.w);
+  o.vec(P.f);
+  o.vec(P.t);
+  o.vec(P.radius);
+  o.vec(P.mass);
+  o.vec(P.inv_mass);
+  o.vec(P.inv_inertia);
+  o.vec(P.id);
+  o.pod(static_cast<std::uint64_t>(w.walls.size()));
+  for (const Wall& wall : w.walls) {
+    o.str(wall.name);
+    o.pod(static_cast<std::uint32_t>(wall.shape.index()));
+    std::visit([&](const auto& s) { o.pod(s); }, wall.shape);
+    o.pod(wall.motion);
+    o.pod(wall.offset);
+    o.pod(wall.angle);
+    o.pod(wall.rotation);
+    o.pod(wall.force);
+    o.pod(wall.torque);
+    o.pod(wall.contacts);
+  }
+  const NeighbourData& nb = w.nb;
+  o.vec(nb.row_start);
+  o.vec(nb.pair_j);
+  o.vec(nb.col_start);
+  o.vec(nb.col_pair);
+  o.vec(nb.pair_hist);
+  o.vec(nb.pair_active);
+  o.vec(nb.pair_force);
+  o.vec(nb.pair_torque_i);
+  o.vec(nb.pair_torque_j);
+  o.vec(nb.wall_start);
+  o.vec(nb.wall_id);
+  o.vec(nb.wall_hist);
+  o.vec(nb.wall_active);
+  o.vec(nb.wall_force);
+  o.vec(nb.wall_point);
+  o.vec(nb.wall_torque);
+  o.vec(nb.x_ref);
+  o.vec(nb.wall_offset_ref);
+  o.vec(nb.wall_angle_ref);
+  o.pod(nb.skin);
+  o.pod(nb.valid);
+}
+
+template <std::size_t I = 0>
+void read_shape(Reader& r, std::uint32_t index, WallShape& shape) {
+  if constexpr (I < std::variant_size_v<WallShape>) {
+    if (index == I) {
+      std::variant_alternative_t<I, WallShape> s;
+      r.pod(s);
+      shape = s;
+      return;
+    }
+    read_shape<I + 1>(r, index, shape);
+  } else {
+    throw DemError("checkpoint: unknown wall shape index " + std::to_string(index));
+  }
+}
+
+void read_world(Reader& r, World& w) {
+  r.pod(w.time);
+  r.pod(w.step_count);
+  r.pod(w.dt);
+  r.pod(w.gravity);
+  r.pod(w.model);
+  r.pod(w.neighbour);
+  r.pod(w.fixed_particles);
+  Particles& P = w.particles;
+  r.vec(P.x);
+  r.vec(P.v);
+  r.vec(P.w);
+  r.vec(P.f);
+  r.vec(P.t);
+  r.vec(P.radius);
+  r.vec(P.mass);
+  r.vec(P.inv_mass);
+  r.vec(P.inv_inertia);
+  r.vec(P.id);
+  std::uint64_t nw = 0;
+  r.pod(nw);
+  w.walls.resize(nw);
+  for (Wall& wall : w.walls) {
+    r.str(wall.name);
+    std::uint32_t idx = 0;
+    r.pod(idx);
+    read_shape(r, idx, wall.shape);
+    r.pod(wall.motion);
+    r.pod(wall.offset);
+    r.pod(wall.angle);
+    r.pod(wall.rotation);
+    r.pod(wall.force);
+    r.pod(wall.torque);
+    r.pod(wall.contacts);
+  }
+  NeighbourData& nb = w.nb;
+  r.vec(nb.row_start);
+  r.vec(nb.pair_j);
+  r.vec(nb.col_start);
+  r.vec(nb.col_pair);
+  r.vec(nb.pair_hist);
+  r.vec(nb.pair_active);
+  r.vec(nb.pair_force);
+  r.vec(nb.pair_torque_i);
+  r.vec(nb.pair_torque_j);
+  r.vec(nb.wall_start);
+  r.vec(nb.wall_id);
+  r.vec(nb.wall_hist);
+  r.vec(nb.wall_active);
+  r.vec(nb.wall_force);
+  r.vec(nb.wall_point);
+  r.vec(nb.wall_torque);
+  r.vec(nb.x_ref);
+  r.vec(nb.wall_offset_ref);
+  r.vec(nb.wall_angle_ref);
+  r.pod(nb.skin);
+  r.pod(nb.valid);
+}
+
+}  // namespace
+
+void write_file_atomic(const std::string& path, const std::string& content) {
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) throw DemError("cannot write " + tmp + ": " + std::strerror(errno));
+  std::size_t done = 0;
+  while (done < content.size()) {
+    const ssize_t k = ::write(fd, content.data() + done, content.size() - done);
+    if (k < 0) {
+      if (errno == EINTR) continue;
+      const int e = errno;
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw DemError("cannot write " + tmp + ": " + std::strerror(e));
+    }
+    done += static_cast<std::size_t>(k);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    ::unlink(tmp.c_str());
+    throw DemError("cannot flush " + tmp + ": " + std::strerror(errno));
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int e = errno;
+    ::unlink(tmp.c_str());
+    throw DemError("cannot rename " + tmp + " to " + path + ": " + std::strerror(e));
+  }
+}
+
+void save_checkpoint(const std::string& path, const World& w, const std::string& user) {
+  Writer payload;
+  write_world(payload, w);
+  payload.str(user);
+  Writer file;
+  file.out.append(kMagic, sizeof(kMagic));
+  file.pod(kCheckpointVersion);
+  file.pod(static_cast<std::uint64_t>(payload.out.size()));
+  file.out.append(payload.out);
+  file.pod(fnv1a(payload.out));
+  write_file_atomic(path, file.out);
+}
+
+World load_checkpoint(const std::string& path, std::string* user) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw DemError("cannot open checkpoint " + path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string data = ss.str();
+  const std::size_t head = sizeof(kMagic) + sizeof(std::uint32_t) + sizeof(std::uint64_t);
+  if (data.size() < head + sizeof(std::uint64_t) || std::memcmp(data.data(), kMagic, sizeof(kMagic)) != 0)
+    throw DemError("checkpoint " + path + ": not a ringshear checkpoint (bad magic or too short)");
+  std::uint32_t version = 0;
+  std::memcpy(&version, data.data() + sizeof(kMagic), sizeof(version));
+  if (version != kCheckpointVersion)
+    throw DemError("checkpoint " + path + ": format version " + std::to_string(version) + ", this build reads " +
+                   std::to_string(kCheckpointVersion));
+  std::uint64_t size = 0;
+  std::memcpy(&size, data.data() + sizeof(kMagic) + sizeof(version), sizeof(size));
+  if (data.size() != head + size + sizeof(std::uint64_t))
+    throw DemError("checkpoint " + path + ": truncated (expected " + std::to_string(head + size + 8) +
+                   " bytes, found " + std::to_string(data.size()) + ")");
+  const std::string payload = data.substr(head, size);
+  std::uint64_t sum = 0;
+  std::memcpy(&sum, data.data() + head + size, sizeof(sum));
+  if (sum != fnv1a(payload)) throw DemError("checkpoint " + path + ": checksum mismatch (file corrupted)");
+  World w;
+  Reader r{payload};
+  read_world(r, w);
+  std::string u;
+  r.str(u);
+  if (user) *user = std::move(u);
+  return w;
+}
+
+}  // namespace dem

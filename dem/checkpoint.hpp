@@ -1,0 +1,26 @@
+// Checkpoints of the complete world state: particles (in slot order), contact histories, the Verlet
+// lists themselves, walls, model, time and step. Restoring the lists, not rebuilding them, is what
+// makes "N steps, save, load, M steps" bitwise identical to N+M steps.
+//
+// File layout: magic "RSHRCKPT", u32 format version, u64 payload size, payload, u64 FNV-1a checksum of
+// the payload. Written to a temporary file in the same directory, fsync'ed, then renamed over the
+// target: a reader never sees a half-written checkpoint.
+#pragma once
+
+#include <string>
+
+#include "dem/world.hpp"
+
+namespace dem {
+
+inline constexpr std::uint32_t kCheckpointVersion = 1;
+
+// `user` is an opaque blob stored with the world (clients keep their own state there, e.g. a servo).
+void save_checkpoint(const std::string& path, const World& w, const std::string& user = {});
+// Throws DemError on a missing file, wrong magic or version, truncation or checksum mismatch.
+World load_checkpoint(const std::string& path, std::string* user = nullptr);
+
+// Atomic write of a whole file (temp file + fsync + rename); used for every output of the project.
+void write_file_atomic(const std::string& path, const std::string& content);
+
+}  // namespace dem

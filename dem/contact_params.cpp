@@ -1,0 +1,84 @@
+#include "dem/contact_params.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <utility>
+
+namespace dem {
+
+namespace {
+void check(double v, std::string_view what, std::string_view field) {
+  if (!std::isfinite(v) || v < 0.0)
+    throw DemError(std::string(what) + "." + std::string(field) + " = " + std::to_string(v) +
+                   ": must be finite and >= 0");
+}
+
+constexpr std::array<std::pair<std::string_view, DashpotMode>, 4> kDashpotNames{{
+    {"full", DashpotMode::full},
+    {"no_tension", DashpotMode::no_tension},
+    {"slip", DashpotMode::slip},
+    {"no_tension_slip", DashpotMode::no_tension_slip},
+}};
+constexpr std::array<std::pair<std::string_view, RollingModel>, 3> kRollingNames{{
+    {"none", RollingModel::none},
+    {"rrlinear", RollingModel::rrlinear},
+    {"constant_torque", RollingModel::constant_torque},
+}};
+}  // namespace
+
+void validate(const LinearParams& p, std::string_view what) {
+  check(p.kn, what, "kn");
+  check(p.ks, what, "ks");
+  check(p.mu, what, "mu");
+  check(p.mu_r, what, "mu_r");
+  check(p.beta_n, what, "beta_n");
+  check(p.beta_s, what, "beta_s");
+}
+
+void validate(const ContactModel& m) {
+  validate(m.ball_ball, "ball_ball");
+  validate(m.ball_wall, "ball_wall");
+  if (!(m.local_damping >= 0.0 && m.local_damping < 1.0))
+    throw DemError("local_damping = " + std::to_string(m.local_damping) + ": must be in [0, 1)");
+}
+
+LinearParams from_deformability(double emod, double kratio, double r1, double r2, LinearParams base) {
+  if (!(emod > 0.0) || !(kratio > 0.0) || !(r1 > 0.0))
+    throw DemError("from_deformability: emod, kratio and radius must be > 0");
+  const bool wall = r2 <= 0.0;
+  const double rbar = wall ? r1 : std::min(r1, r2);
+  const double length = wall ? r1 : r1 + r2;
+  base.kn = kPi * rbar * rbar * emod / length;
+  base.ks = base.kn / kratio;
+  return base;
+}
+
+double stable_timestep(double m_min, const ContactModel& m, double safety) {
+  const double k_max = std::max({m.ball_ball.kn, m.ball_ball.ks, m.ball_wall.kn, m.ball_wall.ks});
+  if (!(k_max > 0.0) || !(m_min > 0.0)) throw DemError("stable_timestep: need positive mass and stiffness");
+  return safety * std::sqrt(m_min / k_max);
+}
+
+std::string_view to_string(DashpotMode m) {
+  for (auto& [name, v] : kDashpotNames)
+    if (v == m) return name;
+  return "?";
+}
+std::string_view to_string(RollingModel m) {
+  for (auto& [name, v] : kRollingNames)
+    if (v == m) return name;
+  return "?";
+}
+DashpotMode dashpot_mode_from_string(std::string_view s) {
+  for (auto& [name, v] : kDashpotNames)
+    if (name == s) return v;
+  throw DemError("unknown dashpot mode '" + std::string(s) + "' (full, no_tension, slip, no_tension_slip)");
+}
+RollingModel rolling_model_from_string(std::string_view s) {
+  for (auto& [name, v] : kRollingNames)
+    if (name == s) return v;
+  throw DemError("unknown rolling model '" + std::string(s) + "' (none, rrlinear, constant_torque)");
+}
+
+}  // namespace dem

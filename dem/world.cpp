@@ -1,0 +1,469 @@
+#include "dem/world.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace dem {
+
+namespace {
+
+struct Timer {
+  Profile& p;
+  Stage s;
+  double t0;
+  Timer(Profile& prof, Stage st) : p(prof), s(st), t0(omp_get_wtime()) {}
+  ~Timer() { p.seconds[static_cast<int>(s)] += omp_get_wtime() - t0; }
+};
+
+std::uint64_t pair_key(Index a, Index b) {
+  const auto lo = static_cast<std::uint64_t>(std::min(a, b));
+  const auto hi = static_cast<std::uint64_t>(std::max(a, b));
+  return (lo << 32) | hi;
+}
+std::uint64_t wall_key(Index particle_id, Index wall) {
+  return (static_cast<std::uint64_t>(particle_id) << 32) | static_cast<std::uint64_t>(wall);
+}
+
+struct Keyed {
+  std::uint64_t key;
+  ContactHistory h;
+};
+
+const ContactHistory* find_history(const std::vector<Keyed>& v, std::uint64_t key) {
+  auto it = std::lower_bound(v.begin(), v.end(), key, [](const Keyed& k, std::uint64_t x) { return k.key < x; });
+  return (it != v.end() && it->key == key) ? &it->h : nullptr;
+}
+
+bool finite(const Vec3& a) { return std::isfinite(a.x()) && std::isfinite(a.y()) && std::isfinite(a.z()); }
+
+double max_wall_displacement(const World& w) {
+  const auto& nb = w.nb;
+  double d = 0.0;
+  for (std::size_t k = 0; k < w.walls.size(); ++k) {
+    const Wall& wall = w.walls[k];
+    const double dd = (wall.offset - nb.wall_offset_ref[k]).norm() +
+                      std::abs(wall.angle - nb.wall_angle_ref[k]) * wall_reach(wall);
+    d = std::max(d, dd);
+  }
+  return d;
+}
+
+bool needs_rebuild(const World& w) {
+  const auto& nb = w.nb;
+  const Index n = w.particles.size();
+  if (!nb.valid || static_cast<Index>(nb.x_ref.size()) != n || nb.wall_offset_ref.size() != w.walls.size())
+    return true;
+  double max_d2 = 0.0;
+  const auto& x = w.particles.x;
+#pragma omp parallel for schedule(static) reduction(max : max_d2)
+  for (Index i = 0; i < n; ++i) max_d2 = std::max(max_d2, (x[i] - nb.x_ref[i]).squaredNorm());
+  const double dp = std::sqrt(max_d2);
+  if (!(2.0 * dp <= nb.skin)) return true;  // also catches NaN
+  return !(dp + max_wall_displacement(w) <= nb.skin);
+}
+
+}  // namespace
+
+Index World::add_wall(Wall w) {
+  set_wall_angle(w, w.angle);
+  walls.push_back(std::move(w));
+  nb.valid = false;
+  return static_cast<Index>(walls.size() - 1);
+}
+
+double World::set_auto_timestep(double safety) {
+  if (particles.size() == 0) throw DemError("set_auto_timestep: no particles");
+  const double m_min = *std::min_element(particles.mass.begin(), particles.mass.end());
+  dt = stable_timestep(m_min, model, safety);
+  return dt;
+}
+
+void invalidate_neighbours(World& w) { w.nb.valid = false; }
+
+void rebuild_neighbours(World& w) {
+  Particles& P = w.particles;
+  NeighbourData& nb = w.nb;
+  const Index n = P.size();
+
+  // 1. contact histories of the old lists, keyed by persistent ids
+  std::vector<Keyed> old_pairs, old_walls;
+  if (nb.valid && static_cast<Index>(nb.row_start.size()) == n + 1) {
+    for (Index i = 0; i < n; ++i) {
+      for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p)
+        if (nb.pair_active[p]) old_pairs.push_back({pair_key(P.id[i], P.id[nb.pair_j[p]]), nb.pair_hist[p]});
+      for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q)
+        if (nb.wall_active[q]) old_walls.push_back({wall_key(P.id[i], nb.wall_id[q]), nb.wall_hist[q]});
+    }
+    auto by_key = [](const Keyed& a, const Keyed& b) { return a.key < b.key; };
+    std::sort(old_pairs.begin(), old_pairs.end(), by_key);
+    std::sort(old_walls.begin(), old_walls.end(), by_key);
+  }
+
+  // 2. cell grid over the particles' bounding box
+  double r_min = 1e300, r_max = 0.0;
+  Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+  for (Index i = 0; i < n; ++i) {
+    r_min = std::min(r_min, P.radius[i]);
+    r_max = std::max(r_max, P.radius[i]);
+    lo = lo.cwiseMin(P.x[i]);
+    hi = hi.cwiseMax(P.x[i]);
+  }
+  if (n == 0) {
+    r_min = r_max = 1.0;
+    lo = hi = Vec3::Zero();
+  }
+  nb.skin = w.neighbour.skin > 0.0 ? w.neighbour.skin : 0.3 * r_min;
+  double cell = 2.0 * r_max + nb.skin;
+  std::array<std::int64_t, 3> dims{};
+  for (;;) {
+    for (int a = 0; a < 3; ++a) dims[a] = static_cast<std::int64_t>((hi[a] - lo[a]) / cell) + 1;
+    if (dims[0] * dims[1] * dims[2] <= 8 * static_cast<std::int64_t>(n) + 64) break;
+    cell *= 1.5;  // a few far-flung particles must not explode the grid
+  }
+  const auto ncell = static_cast<std::size_t>(dims[0] * dims[1] * dims[2]);
+  auto cell_coord = [&](const Vec3& x, int a) {
+    return std::clamp(static_cast<std::int64_t>((x[a] - lo[a]) / cell), std::int64_t{0}, dims[a] - 1);
+  };
+  auto cell_index = [&](std::int64_t cx, std::int64_t cy, std::int64_t cz) {
+    return static_cast<std::size_t>((cz * dims[1] + cy) * dims[0] + cx);
+  };
+  std::vector<std::size_t> cell_of(n);
+  std::vector<Index> cell_begin(ncell + 1, 0);
+  for (Index i = 0; i < n; ++i) {
+    cell_of[i] = cell_index(cell_coord(P.x[i], 0), cell_coord(P.x[i], 1), cell_coord(P.x[i], 2));
+    ++cell_begin[cell_of[i] + 1];
+  }
+  for (std::size_t c = 0; c < ncell; ++c) cell_begin[c + 1] += cell_begin[c];
+  std::vector<Index> order(n);
+  {
+    std::vector<Index> fill(cell_begin.begin(), cell_begin.end() - 1);
+    for (Index i = 0; i < n; ++i) order[fill[cell_of[i]]++] = i;
+  }
+  if (w.neighbour.sort_particles) {
+    P.permute(order);
+    std::vector<std::size_t> c2(n);
+    for (Index k = 0; k < n; ++k) c2[k] = cell_of[order[k]];
+    cell_of.swap(c2);
+    for (Index k = 0; k < n; ++k) order[k] = k;
+  }
+
+  // 3. ball-ball half list (count pass, then fill pass; both parallel over rows)
+  const double skin = nb.skin;
+  auto for_each_neighbour = [&](Index i, auto&& fn) {
+    const Vec3& xi = P.x[i];
+    const std::int64_t cx = cell_coord(xi, 0), cy = cell_coord(xi, 1), cz = cell_coord(xi, 2);
+    for (std::int64_t z = std::max<std::int64_t>(cz - 1, 0); z <= std::min(cz + 1, dims[2] - 1); ++z)
+      for (std::int64_t y = std::max<std::int64_t>(cy - 1, 0); y <= std::min(cy + 1, dims[1] - 1); ++y)
+        for (std::int64_t x = std::max<std::int64_t>(cx - 1, 0); x <= std::min(cx + 1, dims[0] - 1); ++x) {
+          const std::size_t c = cell_index(x, y, z);
+          for (Index k = cell_begin[c]; k < cell_begin[c + 1]; ++k) {
+            const Index j = order[k];
+            if (j <= i) continue;
+            const double cut = P.radius[i] + P.radius[j] + skin;
+            if ((P.x[j] - xi).squaredNorm() < cut * cut) fn(j);
+          }
+        }
+  };
+  nb.row_start.assign(n + 1, 0);
+#pragma omp parallel for schedule(dynamic, 256)
+  for (Index i = 0; i < n; ++i) {
+    Index c = 0;
+    for_each_neighbour(i, [&](Index) { ++c; });
+    nb.row_start[i + 1] = c;
+  }
+  for (Index i = 0; i < n; ++i) nb.row_start[i + 1] += nb.row_start[i];
+  const Index npair = nb.row_start[n];
+  nb.pair_j.resize(npair);
+#pragma omp parallel for schedule(dynamic, 256)
+  for (Index i = 0; i < n; ++i) {
+    Index p = nb.row_start[i];
+    for_each_neighbour(i, [&](Index j) { nb.pair_j[p++] = j; });
+    // fixed order within a row, independent of the cell traversal
+    std::sort(nb.pair_j.begin() + nb.row_start[i], nb.pair_j.begin() + nb.row_start[i + 1]);
+  }
+  // transpose
+  nb.col_start.assign(n + 1, 0);
+  for (Index p = 0; p < npair; ++p) ++nb.col_start[nb.pair_j[p] + 1];
+  for (Index i = 0; i < n; ++i) nb.col_start[i + 1] += nb.col_start[i];
+  nb.col_pair.resize(npair);
+  {
+    std::vector<Index> fill(nb.col_start.begin(), nb.col_start.end() - 1);
+    for (Index i = 0; i < n; ++i)
+      for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p) nb.col_pair[fill[nb.pair_j[p]]++] = p;
+  }
+
+  // 4. ball-wall candidates
+  const Index nwall = static_cast<Index>(w.walls.size());
+  nb.wall_start.assign(n + 1, 0);
+#pragma omp parallel for schedule(dynamic, 256)
+  for (Index i = 0; i < n; ++i) {
+    Index c = 0;
+    for (Index k = 0; k < nwall; ++k)
+      if (wall_contact(w.walls[k], P.x[i], P.radius[i], skin)) ++c;
+    nb.wall_start[i + 1] = c;
+  }
+  for (Index i = 0; i < n; ++i) nb.wall_start[i + 1] += nb.wall_start[i];
+  const Index nq = nb.wall_start[n];
+  nb.wall_id.resize(nq);
+#pragma omp parallel for schedule(dynamic, 256)
+  for (Index i = 0; i < n; ++i) {
+    Index q = nb.wall_start[i];
+    for (Index k = 0; k < nwall; ++k)
+      if (wall_contact(w.walls[k], P.x[i], P.radius[i], skin)) nb.wall_id[q++] = k;
+  }
+
+  // 5. carry the histories over by key
+  nb.pair_hist.assign(npair, ContactHistory{});
+  nb.pair_active.assign(npair, 0);
+  nb.pair_force.assign(npair, Vec3::Zero());
+  nb.pair_torque_i.assign(npair, Vec3::Zero());
+  nb.pair_torque_j.assign(npair, Vec3::Zero());
+  nb.wall_hist.assign(nq, ContactHistory{});
+  nb.wall_active.assign(nq, 0);
+  nb.wall_force.assign(nq, Vec3::Zero());
+  nb.wall_point.assign(nq, Vec3::Zero());
+  nb.wall_torque.assign(nq, Vec3::Zero());
+  if (!old_pairs.empty() || !old_walls.empty()) {
+#pragma omp parallel for schedule(dynamic, 256)
+    for (Index i = 0; i < n; ++i) {
+      for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p)
+        if (auto* h = find_history(old_pairs, pair_key(P.id[i], P.id[nb.pair_j[p]]))) {
+          nb.pair_hist[p] = *h;
+          nb.pair_active[p] = 1;
+        }
+      for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q)
+        if (auto* h = find_history(old_walls, wall_key(P.id[i], nb.wall_id[q]))) {
+          nb.wall_hist[q] = *h;
+          nb.wall_active[q] = 1;
+        }
+    }
+  }
+
+  nb.x_ref = P.x;
+  nb.wall_offset_ref.resize(w.walls.size());
+  nb.wall_angle_ref.resize(w.walls.size());
+  for (std::size_t k = 0; k < w.walls.size(); ++k) {
+    nb.wall_offset_ref[k] = w.walls[k].offset;
+    nb.wall_angle_ref[k] = w.walls[k].angle;
+  }
+  nb.valid = true;
+  ++w.profile.rebuilds;
+}
+
+StepStatus step(World& w) {
+  Particles& P = w.particles;
+  NeighbourData& nb = w.nb;
+  const Index n = P.size();
+  const double dt = w.dt;
+  if (!(dt > 0.0)) throw DemError("step: dt must be > 0 (call set_auto_timestep or set dt)");
+
+  {
+    Timer t(w.profile, Stage::neighbours);
+    if (needs_rebuild(w)) rebuild_neighbours(w);
+  }
+
+  const LinearParams& bb = w.model.ball_ball;
+  const LinearParams& bw = w.model.ball_wall;
+  const ContactModel& model = w.model;
+
+  {
+    Timer t(w.profile, Stage::contact_forces);
+#pragma omp parallel for schedule(dynamic, 128)
+    for (Index i = 0; i < n; ++i) {
+      const Vec3 xi = P.x[i];
+      const double ri = P.radius[i];
+      for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p) {
+        const Index j = nb.pair_j[p];
+        const Vec3 d = xi - P.x[j];
+        const double rs = ri + P.radius[j];
+        const double dist2 = d.squaredNorm();
+        if (dist2 >= rs * rs) {
+          if (nb.pair_active[p]) {
+            nb.pair_active[p] = 0;
+            nb.pair_hist[p] = ContactHistory{};
+            nb.pair_force[p].setZero();
+            nb.pair_torque_i[p].setZero();
+            nb.pair_torque_j[p].setZero();
+          }
+          continue;
+        }
+        const double rj = P.radius[j];
+        const double dist = std::sqrt(dist2);
+        ContactGeom g;
+        g.n = d / dist;
+        g.delta = rs - dist;
+        g.v_rel = (P.v[i] - ri * P.w[i].cross(g.n)) - (P.v[j] + rj * P.w[j].cross(g.n));
+        g.w_rel = P.w[i] - P.w[j];
+        g.r_eff = ri * rj / rs;
+        g.m_eff = P.mass[i] * P.mass[j] / (P.mass[i] + P.mass[j]);
+        const ContactOut out = contact_force(bb, model, g, dt, nb.pair_hist[p]);
+        nb.pair_active[p] = 1;
+        nb.pair_force[p] = out.force;
+        const Vec3 nxs = g.n.cross(out.shear);
+        nb.pair_torque_i[p] = -ri * nxs + out.moment;
+        nb.pair_torque_j[p] = -rj * nxs - out.moment;
+      }
+    }
+  }
+
+  {
+    Timer t(w.profile, Stage::walls);
+#pragma omp parallel for schedule(dynamic, 256)
+    for (Index i = 0; i < n; ++i) {
+      const double ri = P.radius[i];
+      for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
+        const Wall& wall = w.walls[nb.wall_id[q]];
+        const auto c = wall_contact(wall, P.x[i], ri);
+        if (!c || !(c->delta > 0.0)) {
+          if (nb.wall_active[q]) {
+            nb.wall_active[q] = 0;
+            nb.wall_hist[q] = ContactHistory{};
+            nb.wall_force[q].setZero();
+            nb.wall_torque[q].setZero();
+          }
+          continue;
+        }
+        ContactGeom cg;
+        cg.n = c->n;
+        cg.delta = c->delta;
+        cg.v_rel = (P.v[i] - ri * P.w[i].cross(c->n)) - wall_velocity_at(wall, c->point);
+        cg.w_rel = P.w[i] - wall.motion.omega * wall.motion.axis;
+        cg.r_eff = ri;
+        cg.m_eff = P.mass[i];
+        const ContactOut out = contact_force(bw, model, cg, dt, nb.wall_hist[q]);
+        nb.wall_active[q] = 1;
+        nb.wall_force[q] = out.force;
+        nb.wall_point[q] = c->point;
+        nb.wall_torque[q] = -ri * c->n.cross(out.shear) + out.moment;
+      }
+    }
+    for (Wall& wall : w.walls) {
+      wall.force.setZero();
+      wall.torque.setZero();
+      wall.contacts = 0;
+    }
+    for (Index i = 0; i < n; ++i)
+      for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
+        if (!nb.wall_active[q]) continue;
+        Wall& wall = w.walls[nb.wall_id[q]];
+        wall.force -= nb.wall_force[q];
+        wall.torque -= (nb.wall_point[q] - wall_axis_point(wall)).cross(nb.wall_force[q]);
+        ++wall.contacts;
+      }
+  }
+
+  bool bad = false;
+  {
+    Timer t(w.profile, Stage::gather_integrate);
+    const double alpha = model.local_damping;
+    const Vec3 g = w.gravity;
+    const bool move = !w.fixed_particles;
+#pragma omp parallel for schedule(static) reduction(|| : bad)
+    for (Index i = 0; i < n; ++i) {
+      Vec3 F = P.mass[i] * g;
+      Vec3 T = Vec3::Zero();
+      for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p) {
+        F += nb.pair_force[p];
+        T += nb.pair_torque_i[p];
+      }
+      for (Index k = nb.col_start[i]; k < nb.col_start[i + 1]; ++k) {
+        const Index p = nb.col_pair[k];
+        F -= nb.pair_force[p];
+        T += nb.pair_torque_j[p];
+      }
+      for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
+        F += nb.wall_force[q];
+        T += nb.wall_torque[q];
+      }
+      P.f[i] = F;
+      P.t[i] = T;
+      if (alpha > 0.0) {
+        for (int a = 0; a < 3; ++a) {
+          F[a] -= alpha * std::abs(F[a]) * (P.v[i][a] > 0.0 ? 1.0 : (P.v[i][a] < 0.0 ? -1.0 : 0.0));
+          T[a] -= alpha * std::abs(T[a]) * (P.w[i][a] > 0.0 ? 1.0 : (P.w[i][a] < 0.0 ? -1.0 : 0.0));
+        }
+      }
+      if (move) {
+        P.v[i] += (dt * P.inv_mass[i]) * F;
+        P.w[i] += (dt * P.inv_inertia[i]) * T;
+        P.x[i] += dt * P.v[i];
+      }
+      bad = bad || !finite(P.x[i]) || !finite(P.v[i]) || !finite(P.w[i]);
+    }
+  }
+
+  {
+    Timer t(w.profile, Stage::move_walls);
+    for (Wall& wall : w.walls) advance_wall(wall, dt);
+  }
+  w.time += dt;
+  ++w.step_count;
+  return bad ? StepStatus::non_finite : StepStatus::ok;
+}
+
+StepStatus run_steps(World& w, std::int64_t n) {
+  for (std::int64_t k = 0; k < n; ++k)
+    if (step(w) != StepStatus::ok) return StepStatus::non_finite;
+  return StepStatus::ok;
+}
+
+std::int64_t active_pair_contacts(const World& w) {
+  std::int64_t c = 0;
+  for (auto a : w.nb.pair_active) c += a;
+  return c;
+}
+std::int64_t active_wall_contacts(const World& w) {
+  std::int64_t c = 0;
+  for (auto a : w.nb.wall_active) c += a;
+  return c;
+}
+
+namespace {
+struct Fnv {
+  std::uint64_t h = 1469598103934665603ull;
+  void bytes(const void* p, std::size_t len) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (std::size_t k = 0; k < len; ++k) {
+      h ^= b[k];
+      h *= 1099511628211ull;
+    }
+  }
+  template <class T>
+  void vec(const std::vector<T>& v) {
+    if (!v.empty()) bytes(v.data(), v.size() * sizeof(T));
+  }
+};
+}  // namespace
+
+std::uint64_t state_hash(const World& w) {
+  Fnv f;
+  const Particles& P = w.particles;
+  f.vec(P.x);
+  f.vec(P.v);
+  f.vec(P.w);
+  f.vec(P.f);
+  f.vec(P.t);
+  f.vec(P.id);
+  for (std::size_t p = 0; p < w.nb.pair_hist.size(); ++p) {
+    f.bytes(w.nb.pair_hist[p].fs.data(), 3 * sizeof(double));
+    f.bytes(w.nb.pair_hist[p].mr.data(), 3 * sizeof(double));
+  }
+  for (std::size_t q = 0; q < w.nb.wall_hist.size(); ++q) {
+    f.bytes(w.nb.wall_hist[q].fs.data(), 3 * sizeof(double));
+    f.bytes(w.nb.wall_hist[q].mr.data(), 3 * sizeof(double));
+  }
+  for (const Wall& wall : w.walls) {
+    f.bytes(wall.offset.data(), 3 * sizeof(double));
+    f.bytes(&wall.angle, sizeof(double));
+    f.bytes(wall.force.data(), 3 * sizeof(double));
+    f.bytes(wall.torque.data(), 3 * sizeof(double));
+  }
+  f.bytes(&w.time, sizeof(double));
+  f.bytes(&w.step_count, sizeof(w.step_count));
+  return f.h;
+}
+
+}  // namespace dem

@@ -1,0 +1,108 @@
+// The simulated world and its time step. A step is a fixed sequence of named, timed stages:
+//   neighbours      rebuild the Verlet lists if any particle (or wall) moved more than the skin allows
+//   contact_forces  ball-ball contact law, parallel over pairs, each pair writes its own slot
+//   walls           ball-wall contact law, parallel over particles (each writes its own candidate
+//                   slots), then the force and torque on each wall summed serially in a fixed order
+//   gather_integrate per particle (parallel): the sum of its own pair and wall slots in a fixed order,
+//                   gravity, local damping, and the leapfrog update
+//   move_walls      advance wall poses
+// No atomics on doubles and no order-dependent reductions: results are bitwise identical for any
+// OMP thread count.
+//
+// Integrator (as PFC): leapfrog. Velocities live at half steps; the force at t uses x(t) and the
+// lagged velocity v(t - dt/2) (also for the dashpots), then v(t + dt/2) = v(t - dt/2) + F dt/m and
+// x(t + dt) = x(t) + v(t + dt/2) dt. Free flight under constant gravity is exact for this scheme.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "dem/contact_law.hpp"
+#include "dem/contact_params.hpp"
+#include "dem/particles.hpp"
+#include "dem/walls.hpp"
+
+namespace dem {
+
+enum class Stage { neighbours, contact_forces, walls, gather_integrate, move_walls, count };
+inline constexpr std::array<const char*, 5> kStageNames{"neighbours", "contact_forces", "walls",
+                                                         "gather_integrate", "move_walls"};
+
+struct Profile {
+  std::array<double, static_cast<int>(Stage::count)> seconds{};  // wall-clock time per stage
+  std::int64_t rebuilds = 0;
+  void clear() { *this = Profile{}; }
+};
+
+enum class StepStatus { ok, non_finite };
+
+struct NeighbourSettings {
+  double skin = 0.0;          // Verlet skin [m]; 0 = automatic (0.3 * smallest radius)
+  bool sort_particles = true; // re-sort particles by cell at every rebuild (cache locality)
+};
+
+// Verlet lists and contact histories. Indexed by particle slot; rebuilt by rebuild_neighbours().
+struct NeighbourData {
+  // ball-ball pairs, half list: row i holds the pairs (i, j) with j > i.
+  std::vector<Index> row_start;    // (n + 1)
+  std::vector<Index> pair_j;       // (P)
+  std::vector<Index> col_start;    // (n + 1) transpose: pairs where the particle is j, ordered by i
+  std::vector<Index> col_pair;     // (P)
+  std::vector<ContactHistory> pair_hist;  // (P)
+  std::vector<std::uint8_t> pair_active;  // (P) in contact this step
+  std::vector<Vec3> pair_force;    // (P) force on i this step [N]
+  std::vector<Vec3> pair_torque_i; // (P)
+  std::vector<Vec3> pair_torque_j; // (P)
+  // ball-wall candidates, per particle
+  std::vector<Index> wall_start;   // (n + 1)
+  std::vector<Index> wall_id;      // (Q)
+  std::vector<ContactHistory> wall_hist;  // (Q)
+  std::vector<std::uint8_t> wall_active;  // (Q)
+  std::vector<Vec3> wall_force;    // (Q) force on the ball [N]
+  std::vector<Vec3> wall_point;    // (Q) contact point [m]
+  std::vector<Vec3> wall_torque;   // (Q) torque on the ball [N m]
+  // rebuild bookkeeping
+  std::vector<Vec3> x_ref;         // positions at the last rebuild
+  std::vector<Vec3> wall_offset_ref;
+  std::vector<double> wall_angle_ref;
+  double skin = 0.0;
+  bool valid = false;
+};
+
+struct World {
+  Particles particles;
+  std::vector<Wall> walls;
+  ContactModel model;
+  Vec3 gravity{0, 0, 0};      // [m/s²], may be switched during a run
+  double dt = 0.0;            // [s]
+  double time = 0.0;          // [s]
+  std::int64_t step_count = 0;
+  NeighbourSettings neighbour;
+  NeighbourData nb;
+  Profile profile;
+  bool fixed_particles = false;  // tests: compute forces but do not move particles
+
+  Index add_wall(Wall w);
+  // Sets dt from stable_timestep() over the current particles; returns it.
+  double set_auto_timestep(double safety = 0.2);
+};
+
+// One step of the sequence above.
+StepStatus step(World& w);
+// n steps; stops early (returning non_finite) if the state is no longer finite.
+StepStatus run_steps(World& w, std::int64_t n);
+
+// Forces a neighbour rebuild before the next step (e.g. after particles were edited by hand).
+void invalidate_neighbours(World& w);
+void rebuild_neighbours(World& w);
+
+// Number of active ball-ball and ball-wall contacts of the last step.
+std::int64_t active_pair_contacts(const World& w);
+std::int64_t active_wall_contacts(const World& w);
+
+// FNV-1a hash over the full dynamic state (particles, histories, walls, time) for determinism tests.
+std::uint64_t state_hash(const World& w);
+
+}  // namespace dem
