@@ -1,11 +1,21 @@
-# One Catch2 executable per layer; every TEST_CASE is registered with CTest by name.
+# Tests: one Catch2 executable per test file (tests/<layer>/<topic>_test.cpp -> <layer>_<topic>_test),
+# so that each area builds and runs on its own; every TEST_CASE is registered with CTest by name and
+# labelled with its layer.
 include(Catch)
 
 add_library(test_main OBJECT main.cpp)
 target_link_libraries(test_main PUBLIC Catch2::Catch2)
 
-file(GLOB DEM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dem/*_test.cpp)
-add_executable(dem_tests ${DEM_TEST_SOURCES})
-target_link_libraries(dem_tests PRIVATE test_main dem_scene ringshear_warnings)
-target_compile_definitions(dem_tests PRIVATE RINGSHEAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-catch_discover_tests(dem_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES LABELS dem)
+function(ringshear_add_tests layer)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*_test.cpp)
+  foreach(src ${sources})
+    get_filename_component(name ${src} NAME_WE)
+    set(target ${layer}_${name})
+    add_executable(${target} ${src})
+    target_link_libraries(${target} PRIVATE test_main ${ARGN} ringshear_warnings)
+    target_compile_definitions(${target} PRIVATE RINGSHEAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    catch_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES LABELS ${layer})
+  endforeach()
+endfunction()
+
+ringshear_add_tests(dem dem_scene)
