@@ -45,6 +45,7 @@ if(NOT RINGSHEAR_GIT_COMMIT)
 endif()
 
 add_subdirectory(dem)
+add_subdirectory(study)
 
 enable_testing()
 add_subdirectory(tests)

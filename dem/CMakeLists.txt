@@ -1,8 +1,9 @@
 add_library(dem STATIC
-  particles.cpp contact_params.cpp walls.cpp world.cpp diagnostics.cpp averaging.cpp checkpoint.cpp)
+  particles.cpp contact_params.cpp walls.cpp world.cpp diagnostics.cpp averaging.cpp checkpoint.cpp servo.cpp vtk.cpp)
 target_include_directories(dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE ringshear_warnings)
 target_compile_options(dem PUBLIC $<$<CONFIG:Release>:-O3 -march=x86-64-v2>)
 
 add_subdirectory(scene)
 add_subdirectory(tools)
+add_subdirectory(ringshear)

@@ -10,6 +10,9 @@ namespace dem {
 
 namespace {
 
+// Worlds smaller than this step on one thread: a thread team costs more than it saves there.
+constexpr Index kParallelMin = 1024;
+
 struct Timer {
   Profile& p;
   Stage s;
@@ -58,7 +61,7 @@ bool needs_rebuild(const World& w) {
     return true;
   double max_d2 = 0.0;
   const auto& x = w.particles.x;
-#pragma omp parallel for schedule(static) reduction(max : max_d2)
+#pragma omp parallel for schedule(static) reduction(max : max_d2) if (n >= kParallelMin)
   for (Index i = 0; i < n; ++i) max_d2 = std::max(max_d2, (x[i] - nb.x_ref[i]).squaredNorm());
   const double dp = std::sqrt(max_d2);
   if (!(2.0 * dp <= nb.skin)) return true;  // also catches NaN
@@ -168,7 +171,7 @@ void rebuild_neighbours(World& w) {
         }
   };
   nb.row_start.assign(n + 1, 0);
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
   for (Index i = 0; i < n; ++i) {
     Index c = 0;
     for_each_neighbour(i, [&](Index) { ++c; });
@@ -177,7 +180,7 @@ void rebuild_neighbours(World& w) {
   for (Index i = 0; i < n; ++i) nb.row_start[i + 1] += nb.row_start[i];
   const Index npair = nb.row_start[n];
   nb.pair_j.resize(npair);
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
   for (Index i = 0; i < n; ++i) {
     Index p = nb.row_start[i];
     for_each_neighbour(i, [&](Index j) { nb.pair_j[p++] = j; });
@@ -198,7 +201,7 @@ void rebuild_neighbours(World& w) {
   // 4. ball-wall candidates
   const Index nwall = static_cast<Index>(w.walls.size());
   nb.wall_start.assign(n + 1, 0);
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
   for (Index i = 0; i < n; ++i) {
     Index c = 0;
     for (Index k = 0; k < nwall; ++k)
@@ -208,7 +211,7 @@ void rebuild_neighbours(World& w) {
   for (Index i = 0; i < n; ++i) nb.wall_start[i + 1] += nb.wall_start[i];
   const Index nq = nb.wall_start[n];
   nb.wall_id.resize(nq);
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
   for (Index i = 0; i < n; ++i) {
     Index q = nb.wall_start[i];
     for (Index k = 0; k < nwall; ++k)
@@ -227,7 +230,7 @@ void rebuild_neighbours(World& w) {
   nb.wall_point.assign(nq, Vec3::Zero());
   nb.wall_torque.assign(nq, Vec3::Zero());
   if (!old_pairs.empty() || !old_walls.empty()) {
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
     for (Index i = 0; i < n; ++i) {
       for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p)
         if (auto* h = find_history(old_pairs, pair_key(P.id[i], P.id[nb.pair_j[p]]))) {
@@ -271,7 +274,7 @@ StepStatus step(World& w) {
 
   {
     Timer t(w.profile, Stage::contact_forces);
-#pragma omp parallel for schedule(dynamic, 128)
+#pragma omp parallel for schedule(dynamic, 128) if (n >= kParallelMin)
     for (Index i = 0; i < n; ++i) {
       const Vec3 xi = P.x[i];
       const double ri = P.radius[i];
@@ -311,7 +314,7 @@ StepStatus step(World& w) {
 
   {
     Timer t(w.profile, Stage::walls);
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
     for (Index i = 0; i < n; ++i) {
       const double ri = P.radius[i];
       for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
@@ -350,7 +353,10 @@ StepStatus step(World& w) {
         if (!nb.wall_active[q]) continue;
         Wall& wall = w.walls[nb.wall_id[q]];
         wall.force -= nb.wall_force[q];
-        wall.torque -= (nb.wall_point[q] - wall_axis_point(wall)).cross(nb.wall_force[q]);
+        // reaction of the ball's force (applied at x_i - R n, the ball's lever arm) and of its rolling
+        // moment: wall_torque[q] is the ball's torque about its centre, so this is exactly minus the
+        // ball's angular-momentum change about the axis point
+        wall.torque -= (P.x[i] - wall_axis_point(wall)).cross(nb.wall_force[q]) + nb.wall_torque[q];
         ++wall.contacts;
       }
   }
@@ -361,7 +367,7 @@ StepStatus step(World& w) {
     const double alpha = model.local_damping;
     const Vec3 g = w.gravity;
     const bool move = !w.fixed_particles;
-#pragma omp parallel for schedule(static) reduction(|| : bad)
+#pragma omp parallel for schedule(static) reduction(|| : bad) if (n >= kParallelMin)
     for (Index i = 0; i < n; ++i) {
       Vec3 F = P.mass[i] * g;
       Vec3 T = Vec3::Zero();
@@ -381,9 +387,16 @@ StepStatus step(World& w) {
       P.f[i] = F;
       P.t[i] = T;
       if (alpha > 0.0) {
+        // Local damping F_d = -alpha |F| sign(v) per component. v is taken at time t, estimated as
+        // v(t - dt/2) + F dt / 2m (as YADE's NewtonIntegrator): with the lagged half-step velocity
+        // alone, a particle whose velocity flips sign within a step is pushed along its new velocity,
+        // and a resting bed never settles.
+        const Vec3 vt = P.v[i] + (0.5 * dt * P.inv_mass[i]) * F;
+        const Vec3 wt = P.w[i] + (0.5 * dt * P.inv_inertia[i]) * T;
         for (int a = 0; a < 3; ++a) {
-          F[a] -= alpha * std::abs(F[a]) * (P.v[i][a] > 0.0 ? 1.0 : (P.v[i][a] < 0.0 ? -1.0 : 0.0));
-          T[a] -= alpha * std::abs(T[a]) * (P.w[i][a] > 0.0 ? 1.0 : (P.w[i][a] < 0.0 ? -1.0 : 0.0));
+          const double fv = F[a] * vt[a], tw = T[a] * wt[a];
+          F[a] *= 1.0 - alpha * (fv > 0.0 ? 1.0 : (fv < 0.0 ? -1.0 : 0.0));
+          T[a] *= 1.0 - alpha * (tw > 0.0 ? 1.0 : (tw < 0.0 ? -1.0 : 0.0));
         }
       }
       if (move) {

@@ -75,6 +75,9 @@ int TableReader::line_of(const std::string& key) const {
 }
 
 void TableReader::fail(const std::string& key, const std::string& what) const {
+  const toml::node* n = t_->get(key);
+  if (n && n->source().path && n->source().path->rfind("--set", 0) == 0)
+    throw InputError("command line " + *n->source().path, 0, full_key(key), what);
   throw InputError(file_, line_of(key), full_key(key), what);
 }
 
@@ -156,6 +159,25 @@ std::vector<std::int64_t> TableReader::integers(const std::string& key) {
     auto i = e.value_exact<std::int64_t>();
     if (!i) fail(key, "expected an array of integers");
     out.push_back(*i);
+  }
+  return out;
+}
+
+std::vector<double> TableReader::numbers(const std::string& key) {
+  const toml::node* n = get(key);
+  std::vector<double> out;
+  if (!n) return out;
+  const toml::array* a = n->as_array();
+  if (!a) fail(key, "expected an array of numbers, e.g. [0.01, 0.05]");
+  for (const auto& e : *a) {
+    if (auto d = e.value_exact<double>()) {
+      out.push_back(*d);
+    } else if (auto i = e.value_exact<std::int64_t>()) {
+      out.push_back(static_cast<double>(*i));
+    } else {
+      fail(key, "expected an array of numbers");
+    }
+    if (!std::isfinite(out.back())) fail(key, "must be finite");
   }
   return out;
 }

@@ -42,6 +42,7 @@ class TableReader {
   std::string string(const std::string& key, const std::string& def);
   Vec3 vec3(const std::string& key, const Vec3& def);
   std::vector<std::int64_t> integers(const std::string& key);
+  std::vector<double> numbers(const std::string& key);
   std::optional<TableReader> table(const std::string& key);
   std::vector<TableReader> tables(const std::string& key);  // array of tables [[key]]
 

@@ -1,0 +1,39 @@
+// TOML <-> RingShearConfig. Keys carry units (normal_stress_kPa, diameter_mm, ...) and are converted
+// to SI here and only here. Unknown keys are errors that suggest the closest valid key; values out of
+// their physical range are rejected with the reason; every error names the file, line and key.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "dem/ringshear/config.hpp"
+
+namespace dem::ringshear {
+
+// key=value pairs from the command line (--set loading.shear_rate_deg_per_s=52.8); the value is TOML.
+using Overrides = std::vector<std::pair<std::string, std::string>>;
+Overrides parse_overrides(const std::vector<std::string>& set_args);
+
+// Reads and validates a case file (with overrides applied on top). Throws input::InputError.
+RingShearConfig read_config(const std::string& path, const Overrides& overrides = {});
+
+// The fully resolved configuration as TOML, every key written out with its unit (round-trips through
+// read_config). What the case's outputs record as config.toml.
+std::string to_toml(const RingShearConfig& c);
+
+// Hashes (hex) of the resolved configuration: of everything (the case cache key), of what the
+// prepared specimen depends on, and of what only the deposition depends on (not mu_r, not the rolling
+// model, not sigma_n: cases that differ only in those share the deposited packing).
+std::string config_hash(const RingShearConfig& c);
+std::string specimen_key(const RingShearConfig& c);
+std::string deposit_key(const RingShearConfig& c);
+
+// Every valid key, "section.key" (for suggestions in other layers, e.g. sweep axes).
+std::vector<std::string> valid_keys();
+
+// Cross-field physical checks (particles that cannot fit, flanges taller than the cell, dt above the
+// stable limit, ...). Returns "" if valid, otherwise the reason; `key` receives the offending key.
+std::string physical_check(const RingShearConfig& c, std::string& key);
+
+}  // namespace dem::ringshear

@@ -1,0 +1,152 @@
+#include "dem/ringshear/measure.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "dem/averaging.hpp"
+#include "dem/diagnostics.hpp"
+
+namespace dem::ringshear {
+
+static_assert(sizeof(Sample) == 21 * sizeof(double));
+
+const std::vector<std::string>& sample_columns() {
+  static const std::vector<std::string> c{
+      "time_s",        "theta_deg",   "shear_strain",     "vol_strain",    "height_mm",      "sigma_n_kPa",
+      "tau_bottom_kPa", "tau_top_kPa", "q_kPa",            "p_kPa",         "tau_thetaz_kPa", "porosity",
+      "porosity_rve",  "cn",          "cn_rve",           "cn_mech",       "kinetic_energy_J", "unbalanced_ratio",
+      "inertial_number", "servo_error_kPa", "tau_over_sigma"};
+  return c;
+}
+
+std::vector<double> as_row(const Sample& s) {
+  std::vector<double> r(21);
+  std::memcpy(r.data(), &s, sizeof(Sample));
+  return r;
+}
+
+Sample from_row(const std::vector<double>& row) {
+  Sample s{};
+  std::memcpy(&s, row.data(), sizeof(Sample));
+  return s;
+}
+
+double global_porosity(const World& w, const Cell& cell) {
+  const Particles& P = w.particles;
+  double vs = 0.0;
+  for (Index i = 0; i < P.size(); ++i) vs += 4.0 / 3.0 * kPi * P.radius[i] * P.radius[i] * P.radius[i];
+  const double h = cell.top_z(w);
+  const double v = cell.area * h - cell.flange_volume(h);
+  return 1.0 - vs / v;
+}
+
+Sample take_sample(const World& w, const Cell& cell, const RingShearConfig& cfg, const ShearReference& ref,
+                   double servo_error) {
+  const Particles& P = w.particles;
+  const NeighbourData& nb = w.nb;
+  Sample s{};
+  const double h = cell.top_z(w);
+  const double theta = cell.bottom_angle(w) - ref.theta0;
+  const double sgn = cfg.loading.shear_rate >= 0.0 ? 1.0 : -1.0;
+  s.time_s = w.time - ref.time0;
+  s.theta_deg = theta * 180.0 / kPi;
+  s.shear_strain = std::abs(theta) * cfg.mean_radius() / ref.h0;
+  s.vol_strain = (ref.h0 - h) / ref.h0;
+  s.height_mm = h * 1e3;
+  const double sigma_n = cell.sigma_top(w);
+  s.sigma_n_kPa = sigma_n * 1e-3;
+  const double r1 = cell.r_in, r2 = cell.r_out;
+  const double tau_factor = 3.0 / (2.0 * kPi * (r2 * r2 * r2 - r1 * r1 * r1));
+  // the balls resist the bottom platen's rotation (torque against omega) and drag the top along
+  s.tau_bottom_kPa = -sgn * cell.torque_bottom(w) * tau_factor * 1e-3;
+  s.tau_top_kPa = sgn * cell.torque_top(w) * tau_factor * 1e-3;
+
+  StressOptions so;
+  so.frame = StressFrame::cylindrical;
+  const Mat3 sig = contact_stress(w, cell.area * h, so);
+  s.q_kPa = deviatoric_stress_q(sig) * 1e-3;
+  s.p_kPa = mean_stress_p(sig) * 1e-3;
+  // tension-positive sigma: the material above drags the lower part against the rotation, so
+  // sigma_theta_z < 0 for omega > 0; reported positive in the shear sense.
+  s.tau_thetaz_kPa = -sgn * 0.5 * (sig(1, 2) + sig(2, 1)) * 1e-3;
+
+  s.porosity = global_porosity(w, cell);
+
+  // coordination numbers
+  const Index n = P.size();
+  std::vector<int> nc(n, 0);
+  std::int64_t contacts = 0;
+  for (Index i = 0; i < n; ++i)
+    for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p)
+      if (nb.pair_active[p]) {
+        ++nc[i];
+        ++nc[nb.pair_j[p]];
+        ++contacts;
+      }
+  s.cn = n > 0 ? 2.0 * double(contacts) / double(n) : 0.0;
+  std::int64_t n0 = 0, n1 = 0;
+  for (int c : nc) {
+    n0 += c == 0;
+    n1 += c == 1;
+  }
+  const double denom = double(n - n0 - n1);
+  s.cn_mech = denom > 0 ? (2.0 * double(contacts) - double(n1)) / denom : 0.0;
+
+  // measurement spheres at mid-height, evenly around the ring at the mean radius
+  const int nr = cfg.output.rve_count;
+  if (nr > 0) {
+    const double rm = cfg.output.rve_radius;
+    double vsolid = 0.0, csum = 0.0;
+    std::int64_t inside = 0;
+    for (int k = 0; k < nr; ++k) {
+      const double phi = 2.0 * kPi * (k + 0.5) / nr;
+      const Vec3 c(cfg.mean_radius() * std::cos(phi), cfg.mean_radius() * std::sin(phi), 0.5 * h);
+      vsolid += solid_volume_in_sphere(w, c, rm);
+      for (Index i = 0; i < n; ++i)
+        if ((P.x[i] - c).squaredNorm() < rm * rm) {
+          csum += nc[i];
+          ++inside;
+        }
+    }
+    s.porosity_rve = 1.0 - vsolid / (nr * 4.0 / 3.0 * kPi * rm * rm * rm);
+    s.cn_rve = inside > 0 ? csum / double(inside) : 0.0;
+  }
+
+  s.kinetic_energy_J = kinetic_energy(w);
+  s.unbalanced_ratio = unbalanced_force_ratio(w);
+  const double gamma_dot = std::abs(cfg.omega()) * cfg.mean_radius() / ref.h0;
+  s.inertial_number =
+      sigma_n > 0 ? gamma_dot * cfg.specimen.diameter / std::sqrt(sigma_n / cfg.specimen.density) : 0.0;
+  s.servo_error_kPa = servo_error * 1e-3;
+  s.tau_over_sigma = s.sigma_n_kPa != 0.0 ? s.tau_bottom_kPa / s.sigma_n_kPa : 0.0;
+  return s;
+}
+
+std::vector<ProfileRow> velocity_profile(const World& w, const Cell& cell, double omega, int bins) {
+  const Particles& P = w.particles;
+  const double h = cell.top_z(w);
+  std::vector<double> sum(bins, 0.0), rel(bins, 0.0);
+  std::vector<int> cnt(bins, 0);
+  for (Index i = 0; i < P.size(); ++i) {
+    const Vec3& x = P.x[i];
+    const double rho = std::hypot(x.x(), x.y());
+    if (rho <= 0.0) continue;
+    const Vec3 et(-x.y() / rho, x.x() / rho, 0.0);
+    const double vt = P.v[i].dot(et);
+    int b = static_cast<int>(x.z() / h * bins);
+    b = std::max(0, std::min(bins - 1, b));
+    sum[b] += vt;
+    rel[b] += omega != 0.0 ? vt / (omega * rho) : 0.0;
+    ++cnt[b];
+  }
+  std::vector<ProfileRow> out;
+  for (int b = 0; b < bins; ++b) {
+    const double zc = (b + 0.5) * h / bins;
+    out.push_back({zc * 1e3, (b + 0.5) / bins, cnt[b] ? sum[b] / cnt[b] * 1e3 : 0.0, cnt[b] ? rel[b] / cnt[b] : 0.0,
+                   cnt[b]});
+  }
+  return out;
+}
+
+}  // namespace dem::ringshear

@@ -1,0 +1,52 @@
+// Every measurement of the ring-shear test, defined once (DESIGN.md "Measurements"):
+//   gamma = theta R_m / h0; eps_v = (h0 - h)/h0 (contraction positive); h = top plate height;
+//   contact stress (paper Eq. 4) over ball-ball contacts, V = annulus area x h, each contact rotated
+//   into its local cylindrical frame (r, theta, z) so that tau_theta_z does not cancel around the ring;
+//   q = sqrt(3 J2) (standard J2), p = -tr/3; tau_theta_z reported positive in the shear sense;
+//   wall-based tau = 3 T / (2 pi (R2³ - R1³)) from the z torque on the bottom and on the top group,
+//   sigma_n from the vertical force on the top group over the annulus area;
+//   porosity over the platen gap (flange volume excluded) and in measurement spheres (exact lens
+//   volumes); CN = 2 Nc/Np (ball-ball), CN in the spheres (contacts of the balls whose centre is
+//   inside, per ball), mechanical CN (2Nc - N1)/(Np - N0 - N1) without rattlers (N0, N1: balls with 0,
+//   1 ball-ball contacts; Thornton 2000); inertial number I = gamma_dot d / sqrt(sigma_n / rho).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "dem/ringshear/cell.hpp"
+#include "dem/ringshear/config.hpp"
+
+namespace dem::ringshear {
+
+struct Sample {
+  double time_s, theta_deg, shear_strain, vol_strain, height_mm, sigma_n_kPa, tau_bottom_kPa, tau_top_kPa,
+      q_kPa, p_kPa, tau_thetaz_kPa, porosity, porosity_rve, cn, cn_rve, cn_mech, kinetic_energy_J,
+      unbalanced_ratio, inertial_number, servo_error_kPa, tau_over_sigma;
+};
+// Column names, in the order of Sample's fields.
+const std::vector<std::string>& sample_columns();
+std::vector<double> as_row(const Sample& s);
+Sample from_row(const std::vector<double>& row);
+
+struct ShearReference {
+  double h0 = 0.0;       // specimen height at the start of shear [m]
+  double theta0 = 0.0;   // bottom platen angle at the start of shear [rad]
+  double time0 = 0.0;    // [s]
+};
+
+Sample take_sample(const World& w, const Cell& cell, const RingShearConfig& cfg, const ShearReference& ref,
+                   double servo_error);
+
+// Porosity of the whole specimen between the platens, flanges excluded.
+double global_porosity(const World& w, const Cell& cell);
+
+// Tangential velocity profile across the height: mean v_theta of the balls in each of `bins` slices of
+// the gap, also divided by the bottom platen speed at the ball's radius (omega r).
+struct ProfileRow {
+  double z_mm, z_over_h, v_theta_mm_per_s, v_over_wall;
+  int count;
+};
+std::vector<ProfileRow> velocity_profile(const World& w, const Cell& cell, double omega, int bins);
+
+}  // namespace dem::ringshear

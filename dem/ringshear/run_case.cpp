@@ -1,0 +1,356 @@
+#include "dem/ringshear/run_case.hpp"
+
+#include <omp.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "dem/checkpoint.hpp"
+#include "dem/diagnostics.hpp"
+#include "dem/ringshear/config_toml.hpp"
+#include "dem/servo.hpp"
+#include "dem/vtk.hpp"
+
+#ifndef RINGSHEAR_GIT_COMMIT
+#define RINGSHEAR_GIT_COMMIT "unknown"
+#endif
+
+namespace dem::ringshear {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string num(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.10g", v);
+  return b;
+}
+
+// Shear-phase state saved with the world in shear.ckpt.
+struct ShearHeader {
+  double top_z0;
+  ShearReference ref;
+  ServoState servo;
+  double next_sample, next_checkpoint, next_vtk;
+  std::int64_t profile_index, vtk_index, steps;
+  double wall_s;
+  PrepReport prep;
+};
+
+struct ShearState {
+  ShearHeader h{};
+  std::vector<Sample> series;
+  std::vector<std::pair<double, std::vector<ProfileRow>>> profiles;
+};
+
+std::string pack(const ShearState& s) {
+  std::string o(reinterpret_cast<const char*>(&s.h), sizeof(ShearHeader));
+  auto put = [&](const void* p, std::size_t n) { o.append(static_cast<const char*>(p), n); };
+  const std::uint64_t ns = s.series.size();
+  put(&ns, sizeof ns);
+  if (ns) put(s.series.data(), ns * sizeof(Sample));
+  const std::uint64_t np = s.profiles.size();
+  put(&np, sizeof np);
+  for (const auto& [g, rows] : s.profiles) {
+    const std::uint64_t nr = rows.size();
+    put(&g, sizeof g);
+    put(&nr, sizeof nr);
+    if (nr) put(rows.data(), nr * sizeof(ProfileRow));
+  }
+  return o;
+}
+
+ShearState unpack(const std::string& in) {
+  ShearState s;
+  std::size_t pos = 0;
+  auto get = [&](void* p, std::size_t n) {
+    if (pos + n > in.size()) throw DemError("shear checkpoint: state truncated");
+    std::memcpy(p, in.data() + pos, n);
+    pos += n;
+  };
+  get(&s.h, sizeof(ShearHeader));
+  std::uint64_t ns = 0;
+  get(&ns, sizeof ns);
+  s.series.resize(ns);
+  if (ns) get(s.series.data(), ns * sizeof(Sample));
+  std::uint64_t np = 0;
+  get(&np, sizeof np);
+  for (std::uint64_t k = 0; k < np; ++k) {
+    double g = 0;
+    std::uint64_t nr = 0;
+    get(&g, sizeof g);
+    get(&nr, sizeof nr);
+    std::vector<ProfileRow> rows(nr);
+    if (nr) get(rows.data(), nr * sizeof(ProfileRow));
+    s.profiles.emplace_back(g, std::move(rows));
+  }
+  return s;
+}
+
+std::string profile_csv(const std::vector<std::pair<double, std::vector<ProfileRow>>>& profiles) {
+  std::string o = "shear_strain,z_mm,z_over_h,v_theta_mm_per_s,v_theta_over_wall,count\n";
+  for (const auto& [g, rows] : profiles)
+    for (const ProfileRow& r : rows)
+      o += num(g) + "," + num(r.z_mm) + "," + num(r.z_over_h) + "," + num(r.v_theta_mm_per_s) + "," +
+           num(r.v_over_wall) + "," + std::to_string(r.count) + "\n";
+  return o;
+}
+
+class CaseLog {
+ public:
+  CaseLog(const std::string& path, const Hooks& hooks) : out_(path, std::ios::app), hooks_(hooks) {}
+  void operator()(const std::string& s) {
+    out_ << s << "\n";
+    out_.flush();
+    if (hooks_.log) hooks_.log(s);
+  }
+
+ private:
+  std::ofstream out_;
+  const Hooks& hooks_;
+};
+
+bool escaped(const World& w, const Cell& cell, std::string& why) {
+  const Particles& P = w.particles;
+  const double top = cell.top_z(w);
+  for (Index i = 0; i < P.size(); ++i) {
+    const double r = P.radius[i];
+    const double rho = std::hypot(P.x[i].x(), P.x[i].y());
+    if (rho < cell.r_in - r || rho > cell.r_out + r || P.x[i].z() < -r || P.x[i].z() > top + r) {
+      why = "particle " + std::to_string(P.id[i]) + " left the cell at (" + num(P.x[i].x()) + ", " + num(P.x[i].y()) +
+            ", " + num(P.x[i].z()) + ") m";
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+std::string case_id(const RingShearConfig& cfg) {
+  std::string rate;
+  if (std::abs(cfg.loading.shear_rate - 5.28) < 1e-9) {
+    rate = "LR";
+  } else if (std::abs(cfg.loading.shear_rate - 52.8) < 1e-9) {
+    rate = "HR";
+  } else {
+    rate = "R" + num(cfg.loading.shear_rate);
+  }
+  std::string id = rate + "-" + num(cfg.loading.normal_stress * 1e-3);
+  if (cfg.contact.ball_ball.mu_r > 0.0 && cfg.contact.rolling != RollingModel::none) id += "-RF";
+  return id;
+}
+
+std::string series_csv(const std::vector<Sample>& s) {
+  std::string o;
+  const auto& cols = sample_columns();
+  for (std::size_t k = 0; k < cols.size(); ++k) o += (k ? "," : "") + cols[k];
+  o += "\n";
+  for (const Sample& x : s) {
+    const auto row = as_row(x);
+    for (std::size_t k = 0; k < row.size(); ++k) o += (k ? "," : "") + num(row[k]);
+    o += "\n";
+  }
+  return o;
+}
+
+std::vector<Sample> read_series_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw DemError("cannot read " + path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<Sample> out;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) row.push_back(std::stod(cell));
+    if (row.size() != sample_columns().size()) throw DemError(path + ": wrong number of columns");
+    out.push_back(from_row(row));
+  }
+  return out;
+}
+
+std::string metrics_csv(const Metrics& m) {
+  std::string head, row;
+  for (const auto& [k, v] : m.values) {
+    head += (head.empty() ? "" : ",") + k;
+    row += (row.empty() ? "" : ",") + num(v);
+  }
+  return head + "\n" + row + "\n";
+}
+
+CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
+  CaseResult res;
+  const std::string id = opt.case_id.empty() ? case_id(cfg) : opt.case_id;
+  const std::string dir = opt.out_root + "/" + cfg.name + "/" + id;
+  res.case_dir = dir;
+  fs::create_directories(dir);
+  const std::string cache = opt.cache_dir.empty() ? opt.out_root + "/specimens" : opt.cache_dir;
+  CaseLog log(dir + "/log.txt", opt.hooks);
+  Hooks hooks = opt.hooks;
+  hooks.log = [&](const std::string& s) { log(s); };
+
+  const std::string hash = config_hash(cfg);
+  write_file_atomic(dir + "/config.toml", to_toml(cfg));
+  auto write_status = [&](const std::string& status, const std::string& reason) {
+    std::string s = "key,value\nstatus," + status + "\nreason," + reason + "\ncase_id," + id +
+                    "\nconfig_hash," + hash + "\nspecimen_key," + specimen_key(cfg) + "\ndeposit_key," +
+                    deposit_key(cfg) + "\ncommit," + RINGSHEAR_GIT_COMMIT + "\nthreads," +
+                    std::to_string(omp_get_max_threads()) + "\ndt_s," + num(res.dt) + "\nparticles," +
+                    std::to_string(cfg.specimen.particles) + "\nprep_wall_s," + num(res.prep.wall_s) +
+                    "\nprep_steps," + std::to_string(res.prep.steps) + "\nprep_from_cache," +
+                    std::to_string(res.prep.from_cache) + "\nprep_height_mm," + num(res.prep.height_mm) +
+                    "\nprep_porosity_settled," + num(res.prep.porosity_settled) + "\nprep_porosity_nominal," +
+                    num(res.prep.porosity_nominal) + "\nprep_sigma_n_kPa," + num(res.prep.sigma_n_kPa) +
+                    "\nprep_unbalanced_ratio," + num(res.prep.unbalanced_ratio) + "\nshear_wall_s," +
+                    num(res.shear_wall_s) + "\nshear_steps," + std::to_string(res.shear_steps) +
+                    "\nus_per_particle_step," + num(res.us_per_particle_step) + "\nlocal_damping_deposit," +
+                    num(cfg.preparation.deposit_local_damping) + "\nlocal_damping_preparation," +
+                    num(cfg.preparation.local_damping) + "\nlocal_damping_shear," + num(cfg.loading.local_damping) +
+                    "\n";
+    write_file_atomic(dir + "/status.csv", s);
+  };
+  std::error_code ec;
+  fs::remove(dir + "/metrics.csv", ec);  // a case only looks complete once it is
+  write_status("running", "");
+
+  const std::string ckpt = dir + "/shear.ckpt";
+  World w;
+  Cell cell;
+  ShearState st;
+  try {
+    if (fs::exists(ckpt)) {
+      std::string user;
+      w = load_checkpoint(ckpt, &user);
+      st = unpack(user);
+      cell = cell_for(w, cfg, st.h.top_z0);
+      res.prep = st.h.prep;
+      res.resumed = true;
+      log("resuming shear from " + ckpt + " at gamma = " +
+          num(st.series.empty() ? 0.0 : st.series.back().shear_strain));
+    } else {
+      PreparedSpecimen p = prepare_specimen(cfg, cache, hooks);
+      w = std::move(p.world);
+      cell = p.cell;
+      res.prep = p.report;
+      st.h.top_z0 = cell.top_z0;
+      st.h.prep = p.report;
+      st.h.ref = {cell.top_z(w), cell.bottom_angle(w), w.time};
+      st.h.next_sample = 0.0;
+      st.h.next_checkpoint = cfg.output.checkpoint_strain;
+      st.h.next_vtk = 0.0;
+      w.model.local_damping = cfg.loading.local_damping;
+      cell.set_bottom_omega(w, cfg.omega());
+      log("shear: omega = " + num(cfg.omega()) + " rad/s, h0 = " + num(st.h.ref.h0 * 1e3) + " mm, gamma_max = " +
+          num(cfg.loading.shear_strain_max));
+    }
+  } catch (const std::exception& e) {
+    res.status = "failed";
+    res.reason = std::string("preparation: ") + e.what();
+    log("FAILED: " + res.reason);
+    write_status("failed", res.reason);
+    return res;
+  }
+  res.dt = w.dt;
+
+  const ServoConfig sc{cfg.servo.gain_factor, cfg.servo.max_speed, cell.area, w.model.ball_wall.kn};
+  const double target = cfg.loading.normal_stress;
+  const double rm = cfg.mean_radius();
+  const double gmax = cfg.loading.shear_strain_max;
+  const double h0 = st.h.ref.h0;
+  auto gamma_now = [&] { return std::abs(cell.bottom_angle(w) - st.h.ref.theta0) * rm / h0; };
+  const double steps_total = gmax * h0 / (rm * std::abs(cfg.omega()) * w.dt);
+  if (cfg.output.vtk_strain > 0.0) fs::create_directories(dir + "/vtk");
+
+  const double wall0 = omp_get_wtime();
+  double last_progress = wall0;
+  const std::int64_t steps0 = st.h.steps;
+  std::string fail;
+  std::int64_t this_run = 0;
+  for (;;) {
+    const double g = gamma_now();
+    if (g + 1e-12 >= st.h.next_sample) {
+      const Sample s = take_sample(w, cell, cfg, st.h.ref, st.h.servo.last_error);
+      st.series.push_back(s);
+      st.h.next_sample += cfg.output.sample_strain;
+      if (escaped(w, cell, fail)) break;
+      const double ov = max_overlap_ratio(w);
+      if (ov > cfg.numerics.max_overlap_ratio) {
+        fail = "overlap " + num(ov) + " of a radius exceeds numerics.max_overlap_ratio";
+        break;
+      }
+    }
+    if (st.h.profile_index < static_cast<std::int64_t>(cfg.output.profile_strains.size()) &&
+        g + 1e-12 >= cfg.output.profile_strains[st.h.profile_index]) {
+      st.profiles.emplace_back(g, velocity_profile(w, cell, cfg.omega(), cfg.output.profile_bins));
+      ++st.h.profile_index;
+    }
+    if (cfg.output.vtk_strain > 0.0 && g + 1e-12 >= st.h.next_vtk) {
+      char name[64];
+      std::snprintf(name, sizeof name, "%05lld", static_cast<long long>(st.h.vtk_index));
+      write_particles_vtp(dir + "/vtk/particles_" + name + ".vtp", w);
+      write_walls_vtp(dir + "/vtk/walls_" + name + ".vtp", w);
+      ++st.h.vtk_index;
+      st.h.next_vtk += cfg.output.vtk_strain;
+    }
+    if (g >= gmax) break;
+    if (g + 1e-12 >= st.h.next_checkpoint) {
+      st.h.next_checkpoint += cfg.output.checkpoint_strain;
+      st.h.wall_s += omp_get_wtime() - wall0;
+      save_checkpoint(ckpt, w, pack(st));
+      st.h.wall_s -= omp_get_wtime() - wall0;
+      write_file_atomic(dir + "/timeseries.partial.csv", series_csv(st.series));
+    }
+    if (opt.stop_after_steps >= 0 && this_run >= opt.stop_after_steps) {
+      res.status = "stopped";
+      res.reason = "stop_after_steps";
+      return res;
+    }
+    if (step(w) != StepStatus::ok) {
+      fail = "non-finite state at t = " + num(w.time) + " s";
+      break;
+    }
+    cell.set_top_velocity(w, servo_velocity(sc, st.h.servo, cell.sigma_top(w), target, cell.top_contacts(w), w.dt));
+    ++st.h.steps;
+    ++this_run;
+    const double now = omp_get_wtime();
+    if (hooks.progress && now - last_progress > cfg.output.progress_seconds) {
+      last_progress = now;
+      const double rate = double(st.h.steps - steps0) / (now - wall0);
+      const double eta = (steps_total - double(st.h.steps)) / rate;
+      char b[200];
+      std::snprintf(b, sizeof b, "shear: gamma %.4f / %.4f, %.0f steps/s, ETA %.0f s", g, gmax, rate, eta);
+      hooks.progress(b);
+    }
+  }
+  res.series = st.series;
+  res.shear_steps = st.h.steps;
+  res.shear_wall_s = st.h.wall_s + (omp_get_wtime() - wall0);
+  res.us_per_particle_step =
+      st.h.steps > 0 ? res.shear_wall_s / (double(st.h.steps) * double(w.particles.size())) * 1e6 : 0.0;
+  write_file_atomic(dir + "/profile.csv", profile_csv(st.profiles));
+  if (!fail.empty()) {
+    res.status = "failed";
+    res.reason = fail;
+    log("FAILED: " + fail + " (last good state: " + ckpt + ")");
+    write_file_atomic(dir + "/timeseries.partial.csv", series_csv(st.series));
+    write_status("failed", fail);
+    return res;
+  }
+  res.metrics = compute_metrics(st.series, cfg.output.residual_window);
+  write_file_atomic(dir + "/timeseries.csv", series_csv(st.series));
+  fs::remove(dir + "/timeseries.partial.csv", ec);
+  res.status = "complete";
+  write_status("complete", "");
+  write_file_atomic(dir + "/metrics.csv", metrics_csv(res.metrics));
+  log("complete: " + std::to_string(st.h.steps) + " shear steps, " + num(res.shear_wall_s) + " s wall, " +
+      num(res.us_per_particle_step) + " us/particle-step");
+  return res;
+}
+
+}  // namespace dem::ringshear

@@ -1,0 +1,61 @@
+// One ring-shear case from one config: prepare (or reuse) the specimen, shear it, write every output.
+//
+// Outputs in <out_root>/<name>/<case_id>/ (all written atomically):
+//   config.toml        the resolved configuration
+//   status.csv         status (running | complete | failed), reason, hashes, timings, provenance
+//   timeseries.csv     one row per sample_strain of gamma (columns: sample_columns())
+//   metrics.csv        one row of named metrics — only written when the case completed
+//   profile.csv        tangential velocity profiles across the height at output.profile_strains
+//   log.txt            the case's log
+//   shear.ckpt         checkpoint of the shear phase (every output.checkpoint_strain); a rerun resumes
+//                      from it and ends with a timeseries.csv bitwise identical to an uninterrupted run
+//   vtk/               opt-in snapshots (output.vtk_strain > 0)
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "dem/ringshear/config.hpp"
+#include "dem/ringshear/measure.hpp"
+#include "dem/ringshear/metrics.hpp"
+#include "dem/ringshear/specimen.hpp"
+
+namespace dem::ringshear {
+
+struct CaseOptions {
+  std::string out_root = "runs";
+  std::string cache_dir;          // prepared specimens; default <out_root>/specimens
+  std::string case_id;            // default: case_id(cfg)
+  Hooks hooks;
+  // Testing aid: stop (as if killed) after this many shear steps of this process, leaving the
+  // checkpoint and a "running" status. < 0: run to the end.
+  std::int64_t stop_after_steps = -1;
+};
+
+struct CaseResult {
+  std::string status;   // "complete", "failed", "stopped"
+  std::string reason;
+  std::string case_dir;
+  std::vector<Sample> series;
+  Metrics metrics;
+  PrepReport prep;
+  double dt = 0.0;
+  double shear_wall_s = 0.0;
+  std::int64_t shear_steps = 0;
+  double us_per_particle_step = 0.0;
+  bool resumed = false;
+};
+
+// The paper's nomenclature where it applies (LR/HR for 5.28/52.8 deg/s, the normal stress in kPa, RF
+// when mu_r > 0: "LR-200-RF", "HR-500"), otherwise the same pattern with the rate written out.
+std::string case_id(const RingShearConfig& cfg);
+
+CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt);
+
+// CSV helpers shared with the study layer.
+std::string series_csv(const std::vector<Sample>& s);
+std::vector<Sample> read_series_csv(const std::string& path);
+std::string metrics_csv(const Metrics& m);
+
+}  // namespace dem::ringshear
