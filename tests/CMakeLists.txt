@@ -19,3 +19,12 @@ function(ringshear_add_tests layer)
 endfunction()
 
 ringshear_add_tests(dem dem_scene)
+ringshear_add_tests(ringshear ringshear)
+
+# The user's command on the smoke case, and a real kill -9 / resume of it.
+add_test(NAME study_run_smoke COMMAND study_cli run sweeps/smoke.toml --out ${CMAKE_BINARY_DIR}/test-runs --quiet
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_test(NAME study_kill_and_resume_smoke
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ringshear/kill_resume.sh $<TARGET_FILE:study_cli>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-kill-resume)
+set_tests_properties(study_run_smoke study_kill_and_resume_smoke PROPERTIES LABELS ringshear)

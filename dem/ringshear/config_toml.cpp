@@ -17,6 +17,10 @@ using input::TableReader;
 
 namespace {
 
+// Bump when the preparation protocol changes, so that cached specimens of an older protocol are not
+// reused.
+const std::string kPreparationVersion = "prep-2\n";
+
 // Allowed range of a number: lo < v (or <=), v < hi (or <=).
 struct Range {
   double lo = -1e300;
@@ -352,7 +356,14 @@ RingShearConfig read_config(const std::string& path, const Overrides& overrides)
   }
   RingShearConfig c;
   ReadVisitor r{TableReader(root, path, ""), {}, nullptr};
-  visit_fields(r, c);
+  try {
+    visit_fields(r, c);
+  } catch (const InputError& e) {
+    // a bad value given with --set: say so instead of pointing into the file
+    for (const auto& [k, v] : overrides)
+      if (k == e.key) throw InputError("command line --set " + k + "=" + v, 0, k, e.reason);
+    throw;
+  }
   for (auto& [name, t] : r.tables)
     if (t) t->finish();
   r.root.finish();
@@ -378,13 +389,13 @@ std::string to_toml(const RingShearConfig& c) {
 
 std::string config_hash(const RingShearConfig& c) {
   // the name and the output cadence of progress lines do not change results
-  return hex_hash(filtered_toml(c, [](const std::string& s, const std::string& k) {
+  return hex_hash(kPreparationVersion + filtered_toml(c, [](const std::string& s, const std::string& k) {
     return !(s == "case" && k == "name") && !(s == "output" && k == "progress_seconds");
   }));
 }
 
 std::string deposit_key(const RingShearConfig& c) {
-  return hex_hash(filtered_toml(c, [](const std::string& s, const std::string& k) {
+  return hex_hash(kPreparationVersion + filtered_toml(c, [](const std::string& s, const std::string& k) {
     if (s == "case") return k == "seed";
     if (s == "cell" || s == "specimen" || s == "numerics") return true;
     if (s == "contact") return k != "rolling_model";
@@ -396,7 +407,7 @@ std::string deposit_key(const RingShearConfig& c) {
 }
 
 std::string specimen_key(const RingShearConfig& c) {
-  return hex_hash(filtered_toml(c, [](const std::string& s, const std::string& k) {
+  return hex_hash(kPreparationVersion + filtered_toml(c, [](const std::string& s, const std::string& k) {
     if (s == "case") return k == "seed";
     if (s == "cell" || s == "specimen" || s == "numerics" || s == "contact" || s == "contact.ball_ball" ||
         s == "contact.ball_wall" || s == "preparation" || s == "servo")

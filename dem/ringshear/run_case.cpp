@@ -32,6 +32,7 @@ std::string num(double v) {
 
 // Shear-phase state saved with the world in shear.ckpt.
 struct ShearHeader {
+  char config_hash[17];  // the case this checkpoint belongs to
   double top_z0;
   ShearReference ref;
   ServoState servo;
@@ -113,6 +114,17 @@ class CaseLog {
   std::ofstream out_;
   const Hooks& hooks_;
 };
+
+std::int64_t count_in_cell(const World& w, const Cell& cell) {
+  const Particles& P = w.particles;
+  const double top = cell.top_z(w);
+  std::int64_t n = 0;
+  for (Index i = 0; i < P.size(); ++i) {
+    const double rho = std::hypot(P.x[i].x(), P.x[i].y());
+    n += rho > cell.r_in && rho < cell.r_out && P.x[i].z() > 0.0 && P.x[i].z() < top;
+  }
+  return n;
+}
 
 bool escaped(const World& w, const Cell& cell, std::string& why) {
   const Particles& P = w.particles;
@@ -224,10 +236,19 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
   Cell cell;
   ShearState st;
   try {
+    bool resume = false;
     if (fs::exists(ckpt)) {
       std::string user;
       w = load_checkpoint(ckpt, &user);
       st = unpack(user);
+      resume = hash == st.h.config_hash;
+      if (!resume) {
+        log("ignoring " + ckpt + ": it belongs to another configuration (" + st.h.config_hash + ")");
+        st = ShearState{};
+        w = World{};
+      }
+    }
+    if (resume) {
       cell = cell_for(w, cfg, st.h.top_z0);
       res.prep = st.h.prep;
       res.resumed = true;
@@ -238,6 +259,7 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
       w = std::move(p.world);
       cell = p.cell;
       res.prep = p.report;
+      std::snprintf(st.h.config_hash, sizeof st.h.config_hash, "%s", hash.c_str());
       st.h.top_z0 = cell.top_z0;
       st.h.prep = p.report;
       st.h.ref = {cell.top_z(w), cell.bottom_angle(w), w.time};
@@ -329,6 +351,7 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
     }
   }
   res.series = st.series;
+  res.particles_in_cell = count_in_cell(w, cell);
   res.shear_steps = st.h.steps;
   res.shear_wall_s = st.h.wall_s + (omp_get_wtime() - wall0);
   res.us_per_particle_step =
@@ -345,6 +368,7 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
   res.metrics = compute_metrics(st.series, cfg.output.residual_window);
   write_file_atomic(dir + "/timeseries.csv", series_csv(st.series));
   fs::remove(dir + "/timeseries.partial.csv", ec);
+  fs::remove(ckpt, ec);  // the finished case is its outputs
   res.status = "complete";
   write_status("complete", "");
   write_file_atomic(dir + "/metrics.csv", metrics_csv(res.metrics));

@@ -45,6 +45,7 @@ struct CaseResult {
   std::int64_t shear_steps = 0;
   double us_per_particle_step = 0.0;
   bool resumed = false;
+  std::int64_t particles_in_cell = 0;  // at the end: balls whose centre lies inside the cell
 };
 
 // The paper's nomenclature where it applies (LR/HR for 5.28/52.8 deg/s, the normal stress in kPa, RF

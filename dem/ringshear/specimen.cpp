@@ -213,7 +213,9 @@ PreparedSpecimen prepare_specimen(const RingShearConfig& cfg, const std::string&
       w, 10.0, 10,
       [&] {
         if (cell.top_z(w) < min_gap) throw DemError("top platen reached the bottom flanges without load");
-        return cell.sigma_top(w) >= cfg.preparation.platen_contact_stress;
+        // the plate itself, not just its flanges, must reach the surface: the flanges are pushed into
+        // the bed on the way down (velocity control), as in the paper
+        return w.walls[cell.top].force.z() / cell.area >= cfg.preparation.platen_contact_stress;
       },
       [] {}, steps, hooks, "lower top platen");
   cell.set_top_velocity(w, 0.0);

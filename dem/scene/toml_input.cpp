@@ -30,7 +30,7 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
 }  // namespace
 
 InputError::InputError(const std::string& f, int l, const std::string& k, const std::string& what)
-    : std::runtime_error(format_message(f, l, k, what)), file(f), line(l), key(k) {}
+    : std::runtime_error(format_message(f, l, k, what)), file(f), line(l), key(k), reason(what) {}
 
 std::string closest_key(const std::string& key, const std::vector<std::string>& candidates) {
   std::string best;
@@ -75,9 +75,6 @@ int TableReader::line_of(const std::string& key) const {
 }
 
 void TableReader::fail(const std::string& key, const std::string& what) const {
-  const toml::node* n = t_->get(key);
-  if (n && n->source().path && n->source().path->rfind("--set", 0) == 0)
-    throw InputError("command line " + *n->source().path, 0, full_key(key), what);
   throw InputError(file_, line_of(key), full_key(key), what);
 }
 

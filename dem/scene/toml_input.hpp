@@ -22,6 +22,7 @@ class InputError : public std::runtime_error {
   std::string file;
   int line;
   std::string key;
+  std::string reason;
 };
 
 // Levenshtein-closest candidate, or "" if none is reasonably close.
