@@ -14,7 +14,10 @@ function(ringshear_add_tests layer)
     add_executable(${target} ${src})
     target_link_libraries(${target} PRIVATE test_main ${ARGN} ringshear_warnings)
     target_compile_definitions(${target} PRIVATE RINGSHEAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-    catch_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES LABELS ${layer})
+    # ctest runs two tests at a time on 2 cores: one OpenMP thread each (tests that need more
+    # threads, e.g. the determinism test, set them explicitly)
+    catch_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                         PROPERTIES LABELS ${layer} ENVIRONMENT OMP_NUM_THREADS=1)
   endforeach()
 endfunction()
 
@@ -27,4 +30,4 @@ add_test(NAME study_run_smoke COMMAND study_cli run sweeps/smoke.toml --out ${CM
 add_test(NAME study_kill_and_resume_smoke
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ringshear/kill_resume.sh $<TARGET_FILE:study_cli>
                  ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-kill-resume)
-set_tests_properties(study_run_smoke study_kill_and_resume_smoke PROPERTIES LABELS ringshear)
+set_tests_properties(study_run_smoke study_kill_and_resume_smoke PROPERTIES LABELS ringshear ENVIRONMENT OMP_NUM_THREADS=1)
