@@ -25,7 +25,21 @@ int main(int argc, char** argv) {
   run->add_option("--cache", cache, "prepared-specimen cache (default OUT/specimens)");
   run->add_option("--threads", threads, "OpenMP threads (default OMP_NUM_THREADS or all cores)");
   run->add_flag("--quiet", quiet, "no progress lines");
+  std::string show_file;
+  std::vector<std::string> show_sets;
+  auto* show = app.add_subcommand("config", "print the resolved configuration of a case file (every key, defaults filled in)");
+  show->add_option("file", show_file, "case file (TOML)")->required()->check(CLI::ExistingFile);
+  show->add_option("--set", show_sets, "override a key (repeatable)");
   CLI11_PARSE(app, argc, argv);
+  if (*show) {
+    try {
+      std::fputs(dem::ringshear::to_toml(dem::ringshear::read_config(show_file, dem::ringshear::parse_overrides(show_sets))).c_str(), stdout);
+      return 0;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "error: %s\n", e.what());
+      return 2;
+    }
+  }
   if (threads > 0) omp_set_num_threads(threads);
 
   try {

@@ -222,8 +222,12 @@ struct WriteVisitor {
     return true;
   }
   static std::string num(double v) {
+    // shortest of %.15g / %.16g / %.17g that reads back exactly
     char b[40];
-    std::snprintf(b, sizeof b, "%.17g", v);
+    for (int prec = 15; prec <= 17; ++prec) {
+      std::snprintf(b, sizeof b, "%.*g", prec, v);
+      if (std::strtod(b, nullptr) == v) break;
+    }
     std::string s(b);
     if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
     return s;
@@ -383,7 +387,7 @@ RingShearConfig read_config(const std::string& path, const Overrides& overrides)
 }
 
 std::string to_toml(const RingShearConfig& c) {
-  return "# resolved ring-shear case configuration (every key, SI values in the keys' units)\n" +
+  return "# resolved ring-shear case configuration: every key, in the unit its name gives\n" +
          filtered_toml(c, nullptr);
 }
 
