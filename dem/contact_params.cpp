@@ -54,10 +54,20 @@ LinearParams from_deformability(double emod, double kratio, double r1, double r2
   return base;
 }
 
-double stable_timestep(double m_min, const ContactModel& m, double safety) {
+double stable_timestep(double m_min, const ContactModel& m, double safety, int max_contacts) {
   const double k_max = std::max({m.ball_ball.kn, m.ball_ball.ks, m.ball_wall.kn, m.ball_wall.ks});
   if (!(k_max > 0.0) || !(m_min > 0.0)) throw DemError("stable_timestep: need positive mass and stiffness");
-  return safety * std::sqrt(m_min / k_max);
+  const double dt_spring = safety * std::sqrt(m_min / k_max);
+  // dashpot limit: c = 2 beta sqrt(m_c k) per contact (m_c = m/2 ball-ball, m ball-wall)
+  auto c_of = [&](double beta, double k, double mc) { return 2.0 * beta * std::sqrt(mc * k); };
+  const double cs = std::max(c_of(m.ball_ball.beta_s, m.ball_ball.ks, 0.5 * m_min),
+                             c_of(m.ball_wall.beta_s, m.ball_wall.ks, m_min));
+  const double cn = std::max(c_of(m.ball_ball.beta_n, m.ball_ball.kn, 0.5 * m_min),
+                             c_of(m.ball_wall.beta_n, m.ball_wall.kn, m_min));
+  const double lambda_rot = max_contacts * (10.0 / 3.0) * cs / m_min;
+  const double lambda_trans = max_contacts * (2.0 / 3.0 * cn + 4.0 / 3.0 * cs) / m_min;
+  const double lambda = std::max(lambda_rot, lambda_trans);
+  return lambda > 0.0 ? std::min(dt_spring, 2.0 / lambda) : dt_spring;
 }
 
 std::string_view to_string(DashpotMode m) {

@@ -50,11 +50,17 @@ void validate(const ContactModel& m);
 // ball-wall), L = R1 + R2 (ball-wall: L = R_ball); k_s = k_n / kappa*. Pass r2 <= 0 for ball-wall.
 LinearParams from_deformability(double emod, double kratio, double r1, double r2, LinearParams base);
 
-// Automatic timestep: dt = safety * sqrt(m_min / k_max), with k_max the largest normal or shear
-// stiffness in play. safety = 0.2 by default, i.e. a tenth of the undamped central-difference limit
-// 2 sqrt(m/k); dashpots (beta 0.7 shrinks the limit by 0.52) and the coupled translation-rotation
-// shear mode (omega_t = sqrt(3.5 k_s/m)) are well inside that margin.
-double stable_timestep(double m_min, const ContactModel& m, double safety = 0.2);
+// Automatic timestep: the smaller of
+//   safety * sqrt(m_min / k_max), k_max the largest normal or shear stiffness in play (safety 0.2 is a
+//   tenth of the undamped central-difference limit 2 sqrt(m/k); the coupled translation-rotation shear
+//   mode omega_t = sqrt(3.5 k_s/m) is well inside that margin), and
+//   2 / lambda, the explicit-integration limit of the dashpots' overdamped modes for a ball with
+//   max_contacts contacts: co-rotating neighbours slide past each other at 2 R omega, the shear
+//   dashpots' torque decays spin at lambda_rot = N (10/3) c_s / m (2/3 from projecting on random contact
+//   planes); the checkerboard translation mode decays at N (2/3 c_n + 4/3 c_s) / m.
+// With Table 1 (beta 0.7 ball-ball) and N = 10 the two limits nearly coincide: 1.50e-6 vs 1.51e-6 s for a
+// 3 mm ball. Exceeding N co-rotating contacts per ball is what makes a dashpot-heavy packing blow up.
+double stable_timestep(double m_min, const ContactModel& m, double safety = 0.2, int max_contacts = 10);
 
 std::string_view to_string(DashpotMode m);
 std::string_view to_string(RollingModel m);

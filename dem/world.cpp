@@ -93,7 +93,9 @@ void rebuild_neighbours(World& w) {
 
   // 1. contact histories of the old lists, keyed by persistent ids
   std::vector<Keyed> old_pairs, old_walls;
-  if (nb.valid && static_cast<Index>(nb.row_start.size()) == n + 1) {
+  // (also after invalidate_neighbours: the lists of the last step are still consistent with it)
+  if (static_cast<Index>(nb.row_start.size()) == n + 1 && static_cast<Index>(nb.wall_start.size()) == n + 1 &&
+      nb.pair_active.size() == nb.pair_j.size() && nb.wall_active.size() == nb.wall_id.size()) {
     for (Index i = 0; i < n; ++i) {
       for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p)
         if (nb.pair_active[p]) old_pairs.push_back({pair_key(P.id[i], P.id[nb.pair_j[p]]), nb.pair_hist[p]});

@@ -295,7 +295,9 @@ std::string filtered_toml(const RingShearConfig& c,
 }
 
 // Applies one --set override to the parsed document, creating tables as needed.
-void apply_override(toml::table& root, const std::string& key, const std::string& value) {
+void apply_override(toml::table& root, const Override& o) {
+  const std::string& key = o.key;
+  const std::string& value = o.value;
   std::vector<std::string> parts;
   std::size_t start = 0;
   for (;;) {
@@ -312,7 +314,7 @@ void apply_override(toml::table& root, const std::string& key, const std::string
       n = t->get(parts[k]);
     }
     t = n->as_table();
-    if (!t) throw InputError("--set", 0, key, "'" + parts[k] + "' is not a table");
+    if (!t) throw InputError(o.origin, o.line, key, "'" + parts[k] + "' is not a table");
   }
   toml::table parsed;
   try {
@@ -322,7 +324,7 @@ void apply_override(toml::table& root, const std::string& key, const std::string
     try {
       parsed = toml::parse(parts.back() + " = \"" + value + "\"", std::string_view("--set " + key));
     } catch (const toml::parse_error& e) {
-      throw InputError("--set", 0, key, "cannot parse value '" + value + "': " + std::string(e.description()));
+      throw InputError(o.origin, o.line, key, "cannot parse value '" + value + "': " + std::string(e.description()));
     }
   }
   t->insert_or_assign(parts.back(), *parsed.get(parts.back()));
@@ -335,8 +337,8 @@ Overrides parse_overrides(const std::vector<std::string>& set_args) {
   for (const auto& a : set_args) {
     const auto eq = a.find('=');
     if (eq == std::string::npos || eq == 0)
-      throw InputError("--set", 0, a, "expected key=value, e.g. --set loading.normal_stress_kPa=500");
-    o.emplace_back(a.substr(0, eq), a.substr(eq + 1));
+      throw InputError("command line --set", 0, a, "expected key=value, e.g. --set loading.normal_stress_kPa=500");
+    o.push_back({a.substr(0, eq), a.substr(eq + 1)});
   }
   return o;
 }
@@ -351,12 +353,13 @@ std::vector<std::string> valid_keys() {
 RingShearConfig read_config(const std::string& path, const Overrides& overrides) {
   toml::table root = input::parse_file(path);
   const auto keys = valid_keys();
-  for (const auto& [k, v] : overrides) {
-    if (std::find(keys.begin(), keys.end(), k) == keys.end()) {
-      const std::string hint = input::closest_key(k, keys);
-      throw InputError("--set", 0, k, "unknown key" + (hint.empty() ? std::string() : "; did you mean '" + hint + "'?"));
+  for (const Override& o : overrides) {
+    if (std::find(keys.begin(), keys.end(), o.key) == keys.end()) {
+      const std::string hint = input::closest_key(o.key, keys);
+      throw InputError(o.origin, o.line, o.key,
+                       "unknown key" + (hint.empty() ? std::string() : "; did you mean '" + hint + "'?"));
     }
-    apply_override(root, k, v);
+    apply_override(root, o);
   }
   RingShearConfig c;
   ReadVisitor r{TableReader(root, path, ""), {}, nullptr};
@@ -364,8 +367,8 @@ RingShearConfig read_config(const std::string& path, const Overrides& overrides)
     visit_fields(r, c);
   } catch (const InputError& e) {
     // a bad value given with --set: say so instead of pointing into the file
-    for (const auto& [k, v] : overrides)
-      if (k == e.key) throw InputError("command line --set " + k + "=" + v, 0, k, e.reason);
+    for (auto it = overrides.rbegin(); it != overrides.rend(); ++it)  // the last one given wins
+      if (it->key == e.key) throw InputError(it->origin, it->line, it->key, e.reason + " (given as " + it->value + ")");
     throw;
   }
   for (auto& [name, t] : r.tables)
@@ -454,10 +457,15 @@ std::string physical_check(const RingShearConfig& c, std::string& key) {
     return fail("output.rve_radius_mm", "measurement spheres wider than the annulus gap");
   if (c.numerics.dt > 0.0) {
     const double m = c.specimen.density * 4.0 / 3.0 * kPi * std::pow(rm * (1.0 - c.specimen.radius_spread), 3);
-    const double limit = stable_timestep(m, c.contact_model(true), 1.0);
-    if (c.numerics.dt > 0.5 * limit)
-      return fail("numerics.dt_s", "timestep " + std::to_string(c.numerics.dt) + " s is above half the stability limit " +
-                                       std::to_string(limit) + " s; omit dt_s for the automatic timestep");
+    // a quarter of the undamped single-contact limit 2 sqrt(m/k), or the dashpot limit
+    const double limit = stable_timestep(m, c.contact_model(true), 0.5);
+    if (c.numerics.dt > limit) {
+      char msg[200];
+      std::snprintf(msg, sizeof msg,
+                    "timestep %.4g s is above the stability limit %.4g s; omit dt_s for the automatic timestep",
+                    c.numerics.dt, limit);
+      return fail("numerics.dt_s", msg);
+    }
   }
   for (const LinearParams* p : {&c.contact.ball_ball, &c.contact.ball_wall})
     if (p->beta_n >= 1.0 || p->beta_s >= 1.0) {

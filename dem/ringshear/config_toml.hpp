@@ -11,8 +11,16 @@
 
 namespace dem::ringshear {
 
-// key=value pairs from the command line (--set loading.shear_rate_deg_per_s=52.8); the value is TOML.
-using Overrides = std::vector<std::pair<std::string, std::string>>;
+// A value set on top of a case file: from the command line (--set loading.shear_rate_deg_per_s=52.8)
+// or from a sweep file (an axis value). The value is TOML text; origin/line say where it was given,
+// for error messages.
+struct Override {
+  std::string key;
+  std::string value;
+  std::string origin = "command line --set";
+  int line = 0;
+};
+using Overrides = std::vector<Override>;
 Overrides parse_overrides(const std::vector<std::string>& set_args);
 
 // Reads and validates a case file (with overrides applied on top). Throws input::InputError.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <random>
 #include <sstream>
@@ -241,10 +242,14 @@ Scene load_scene(const std::string& path) {
   const double m_min = *std::min_element(w.particles.mass.begin(), w.particles.mass.end());
   const double dt_auto = stable_timestep(m_min, w.model, safety);
   w.dt = dt > 0.0 ? dt : dt_auto;
-  if (w.dt > dt_auto / safety * 0.5)
-    throw input::InputError(path, 0, "scene.dt_s",
-                            "timestep " + std::to_string(w.dt) + " s is above half the stability limit " +
-                                std::to_string(dt_auto / safety) + " s; use a smaller dt_s or omit it");
+  // limit: a quarter of the undamped single-contact limit 2 sqrt(m/k), or the dashpot limit
+  const double limit = stable_timestep(m_min, w.model, 0.5);
+  if (w.dt > limit) {
+    char msg[200];
+    std::snprintf(msg, sizeof msg, "timestep %.4g s is above the stability limit %.4g s; use a smaller dt_s or omit it",
+                  w.dt, limit);
+    throw input::InputError(path, top.line_of("scene"), "scene.dt_s", msg);
+  }
   for (Index id : s.record)
     if (id < 0 || id >= w.particles.size())
       throw input::InputError(path, 0, "scene.record", "no particle with id " + std::to_string(id));

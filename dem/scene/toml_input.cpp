@@ -98,7 +98,18 @@ double TableReader::number(const std::string& key, double def) {
 }
 
 double TableReader::required_number(const std::string& key) {
-  if (!has(key)) fail(key, "missing (required number)");
+  if (!has(key)) {
+    // a misspelt required key would otherwise only be reported as missing
+    std::vector<std::string> unread;
+    for (const auto& [k, v] : *t_)
+      if (std::find(known_.begin(), known_.end(), std::string(k.str())) == known_.end()) unread.emplace_back(k.str());
+    const std::string near = closest_key(key, unread);
+    std::string what = "missing (required number)";
+    if (!near.empty())
+      what += "; is '" + full_key(near) + "' (line " + std::to_string(line_of(near)) + ") a misspelling of '" +
+              full_key(key) + "'?";
+    fail(key, what);
+  }
   return number(key, 0.0);
 }
 

@@ -86,7 +86,7 @@ TEST_CASE("command-line overrides are checked like file keys", "[ringshear][conf
     (void)read_config(path, dem::ringshear::parse_overrides({"loading.normal_stress_kPa=-5"}));
     FAIL("accepted a negative override");
   } catch (const dem::input::InputError& e) {
-    CHECK(std::string(e.what()).find("--set") != std::string::npos);
+    CHECK(std::string(e.what()).find("command line --set") == 0);
     CHECK(e.key == "loading.normal_stress_kPa");
   }
 }
