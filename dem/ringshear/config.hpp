@@ -51,7 +51,7 @@ struct PreparationConfig {
   // about half the time that alpha = 0.7 needs to reach the same unbalanced-force ratio.
   double deposit_local_damping = 0.0;  // during the free fall under gravity
   double local_damping = 0.7;          // PFC damp in the later preparation phases (off in shear)
-  double deposit_ratio = 1e-3;         // deposition ends when the unbalanced-force ratio is below this
+  double deposit_ratio = 1e-2;         // deposition ends when the unbalanced-force ratio is below this
   double deposit_max_time = 1.0;       // [s] simulated
   double platen_speed = 0.2;           // [m/s] top platen lowering speed
   double platen_contact_stress = 5e3;  // [Pa] lowering ends when the top platen carries this

@@ -341,13 +341,14 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
     ++st.h.steps;
     ++this_run;
     const double now = omp_get_wtime();
-    if (hooks.progress && now - last_progress > cfg.output.progress_seconds) {
+    if ((hooks.progress || hooks.fraction) && now - last_progress > cfg.output.progress_seconds) {
       last_progress = now;
+      if (hooks.fraction) hooks.fraction(g / gmax);
       const double rate = double(st.h.steps - steps0) / (now - wall0);
       const double eta = (steps_total - double(st.h.steps)) / rate;
       char b[200];
       std::snprintf(b, sizeof b, "shear: gamma %.4f / %.4f, %.0f steps/s, ETA %.0f s", g, gmax, rate, eta);
-      hooks.progress(b);
+      if (hooks.progress) hooks.progress(b);
     }
   }
   res.series = st.series;

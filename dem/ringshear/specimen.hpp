@@ -23,6 +23,7 @@ namespace dem::ringshear {
 struct Hooks {
   std::function<void(const std::string&)> log;       // one line per event (phase start/end, warnings)
   std::function<void(const std::string&)> progress;  // transient progress line
+  std::function<void(double)> fraction;              // shear progress gamma / gamma_max, now and then
   void info(const std::string& s) const {
     if (log) log(s);
   }
