@@ -1,74 +1,138 @@
-// `study run FILE.toml [--set key=value]... [--out DIR]`
-// Runs a ring-shear case file (a sweep file with axes comes with the sweep driver).
+// study: ring-shear cases and parameter studies.
+//   study run FILE.toml [--set key=value]... [--dry-run] [--jobs J] [--threads T] [--out DIR]
+//   study report runs/<study> [--report-dir DIR]
+//   study config FILE.toml [--set key=value]...
+// A FILE with a [sweep] table is a study (see study/sweep.hpp); without, a single case.
 #include <omp.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
+#include <mutex>
 
 #include "dem/ringshear/config_toml.hpp"
-#include "dem/ringshear/run_case.hpp"
 #include "dem/scene/toml_input.hpp"
+#include "study/report.hpp"
+#include "study/runner.hpp"
+#include "study/sweep.hpp"
+
+#ifdef RINGSHEAR_HAVE_MPI
+#include <mpi.h>
+#endif
+
+namespace {
+
+bool launched_by_mpirun() {
+  return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK");
+}
+
+int rank_of_world() {
+#ifdef RINGSHEAR_HAVE_MPI
+  int initialized = 0;
+  MPI_Initialized(&initialized);
+  if (initialized) {
+    int r = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &r);
+    return r;
+  }
+#endif
+  return 0;
+}
+
+int report(const std::string& study_dir, const std::string& report_dir) {
+  const std::string name = std::filesystem::path(study_dir).filename().string();
+  std::filesystem::create_directories(report_dir);
+  const std::string path = report_dir + "/" + name + ".md";
+  std::string warnings;
+  study::write_study_report(study_dir, path, &warnings);
+  if (!warnings.empty()) std::fprintf(stderr, "%s", warnings.c_str());
+  std::printf("report: %s\n", path.c_str());
+  return 0;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"study: ring-shear cases and parameter studies"};
   app.require_subcommand(1);
-  std::string file, out = "runs", cache;
+
+  std::string file, report_dir = "reports";
   std::vector<std::string> sets;
-  int threads = 0;
-  bool quiet = false;
-  auto* run = app.add_subcommand("run", "run a case file");
-  run->add_option("file", file, "case file (TOML)")->required()->check(CLI::ExistingFile);
-  run->add_option("--set", sets, "override a key: --set loading.normal_stress_kPa=500 (repeatable)");
-  run->add_option("--out", out, "output root (default runs): results in OUT/<name>/<case-id>/");
-  run->add_option("--cache", cache, "prepared-specimen cache (default OUT/specimens)");
-  run->add_option("--threads", threads, "OpenMP threads (default OMP_NUM_THREADS or all cores)");
-  run->add_flag("--quiet", quiet, "no progress lines");
+  study::RunOptions ro;
+  bool dry = false, no_report = false;
+  auto* run = app.add_subcommand("run", "run a case file or a sweep file");
+  run->add_option("file", file, "case or sweep file (TOML)")->required()->check(CLI::ExistingFile);
+  run->add_option("--set", sets, "override a key in every case: --set loading.normal_stress_kPa=500 (repeatable)");
+  run->add_option("--out", ro.out_root, "output root (default runs): results in OUT/<study>/<case-id>/");
+  run->add_option("--cache", ro.cache_dir, "prepared-specimen cache (default OUT/specimens)");
+  run->add_option("--jobs", ro.jobs, "cases at a time (default: fill the cores)");
+  run->add_option("--threads", ro.threads, "OpenMP threads per case (default: cores / jobs)");
+  run->add_option("--report-dir", report_dir, "where a sweep's report goes (default reports)");
+  run->add_flag("--no-report", no_report, "do not write the report of a sweep");
+  run->add_flag("--dry-run", dry, "print the plan and stop");
+  run->add_flag("--quiet", ro.quiet, "no progress lines");
+
+  std::string study_dir;
+  auto* rep = app.add_subcommand("report", "rebuild a study's report from its results alone");
+  rep->add_option("dir", study_dir, "study directory, e.g. runs/quick")->required()->check(CLI::ExistingDirectory);
+  rep->add_option("--report-dir", report_dir, "where the report goes (default reports)");
+
   std::string show_file;
   std::vector<std::string> show_sets;
   auto* show = app.add_subcommand("config", "print the resolved configuration of a case file (every key, defaults filled in)");
   show->add_option("file", show_file, "case file (TOML)")->required()->check(CLI::ExistingFile);
   show->add_option("--set", show_sets, "override a key (repeatable)");
   CLI11_PARSE(app, argc, argv);
-  if (*show) {
-    try {
-      std::fputs(dem::ringshear::to_toml(dem::ringshear::read_config(show_file, dem::ringshear::parse_overrides(show_sets))).c_str(), stdout);
-      return 0;
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "error: %s\n", e.what());
-      return 2;
-    }
-  }
-  if (threads > 0) omp_set_num_threads(threads);
 
   try {
-    const auto cfg = dem::ringshear::read_config(file, dem::ringshear::parse_overrides(sets));
-    dem::ringshear::CaseOptions opt;
-    opt.out_root = out;
-    opt.cache_dir = cache;
+    if (*show) {
+      std::fputs(dem::ringshear::to_toml(dem::ringshear::read_config(show_file, dem::ringshear::parse_overrides(show_sets))).c_str(),
+                 stdout);
+      return 0;
+    }
+    if (*rep) return report(study_dir, report_dir);
+
+    const study::Plan plan = study::make_plan(file, dem::ringshear::parse_overrides(sets));
+    if (dry) {
+      std::fputs(study::describe(plan).c_str(), stdout);
+      return 0;
+    }
+#ifdef RINGSHEAR_HAVE_MPI
+    const bool mpi = launched_by_mpirun();
+    if (mpi) MPI_Init(&argc, &argv);
+#else
+    const bool mpi = false;
+    if (launched_by_mpirun()) std::fprintf(stderr, "warning: built without MPI; running everything in this process\n");
+#endif
     const bool tty = isatty(STDERR_FILENO);
-    opt.hooks.log = [&](const std::string& s) {
+    std::mutex out;
+    ro.log = [&](const std::string& s) {
+      std::lock_guard<std::mutex> lock(out);
       if (tty) std::fprintf(stderr, "\r\033[K");
       std::fprintf(stderr, "%s\n", s.c_str());
     };
-    if (!quiet)
-      opt.hooks.progress = [&](const std::string& s) {
-        if (tty) {
-          std::fprintf(stderr, "\r\033[K%s", s.c_str());
-        } else {
-          std::fprintf(stderr, "%s\n", s.c_str());
-        }
-      };
-    const auto r = dem::ringshear::run_case(cfg, opt);
-    if (r.status != "complete") {
-      std::fprintf(stderr, "case %s %s: %s\n", r.case_dir.c_str(), r.status.c_str(), r.reason.c_str());
-      return 1;
-    }
-    std::printf("case %s complete: %s\n", r.case_dir.c_str(), r.resumed ? "(resumed)" : "");
-    for (const char* k : {"peak_q_kPa", "residual_q_kPa", "peak_tau_kPa", "residual_tau_kPa", "final_vol_strain"})
-      std::printf("  %s = %.6g\n", k, r.metrics.get(k));
-    return 0;
+    ro.status = [&](const std::string& s) {
+      std::lock_guard<std::mutex> lock(out);
+      if (tty) {
+        std::fprintf(stderr, "\r\033[K%s", s.c_str());
+      } else {
+        std::fprintf(stderr, "%s\n", s.c_str());
+      }
+    };
+    const auto o = mpi ? study::run_study_mpi(plan, ro) : study::run_study(plan, ro);
+    const int rank = rank_of_world();
+#ifdef RINGSHEAR_HAVE_MPI
+    if (mpi) MPI_Finalize();
+#endif
+    if (rank != 0) return 0;
+    std::printf("study %s: %d case(s): %d complete (%d cached), %d failed; table %s\n", plan.name.c_str(), o.cases,
+                o.complete, o.cached, o.failed, o.summary_csv.c_str());
+    const bool is_sweep = plan.sweep_file != plan.base_file;
+    if (is_sweep && !no_report) report(o.study_dir, report_dir);
+    return o.failed > 0 ? 1 : 0;
   } catch (const dem::input::InputError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;

@@ -404,7 +404,8 @@ std::string config_hash(const RingShearConfig& c) {
 std::string deposit_key(const RingShearConfig& c) {
   return hex_hash(kPreparationVersion + filtered_toml(c, [](const std::string& s, const std::string& k) {
     if (s == "case") return k == "seed";
-    if (s == "cell" || s == "specimen" || s == "numerics") return true;
+    if (s == "numerics") return k != "max_overlap_ratio";  // a guard of the shear phase only
+    if (s == "cell" || s == "specimen") return true;
     if (s == "contact") return k != "rolling_model";
     if (s == "contact.ball_ball" || s == "contact.ball_wall") return k != "mu_r";
     if (s == "preparation")
@@ -416,8 +417,9 @@ std::string deposit_key(const RingShearConfig& c) {
 std::string specimen_key(const RingShearConfig& c) {
   return hex_hash(kPreparationVersion + filtered_toml(c, [](const std::string& s, const std::string& k) {
     if (s == "case") return k == "seed";
-    if (s == "cell" || s == "specimen" || s == "numerics" || s == "contact" || s == "contact.ball_ball" ||
-        s == "contact.ball_wall" || s == "preparation" || s == "servo")
+    if (s == "numerics") return k != "max_overlap_ratio";
+    if (s == "cell" || s == "specimen" || s == "contact" || s == "contact.ball_ball" || s == "contact.ball_wall" ||
+        s == "preparation" || s == "servo")
       return true;
     if (s == "loading") return k == "normal_stress_kPa";
     return false;

@@ -1,0 +1,226 @@
+#include "study/report_data.hpp"
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include "dem/ringshear/metrics.hpp"
+
+namespace study {
+
+namespace fs = std::filesystem;
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : s) {
+    if (c == sep) {
+      if (!cur.empty()) out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  if (!cur.empty()) out.push_back(cur);
+  return out;
+}
+
+bool is_metric(const std::string& name) {
+  const auto& m = dem::ringshear::metric_names();
+  return std::find(m.begin(), m.end(), name) != m.end();
+}
+
+// Axis columns when study.csv does not list them: between "reason" and the first metric.
+std::vector<std::string> axes_from_header(const CsvTable& t) {
+  std::vector<std::string> axes;
+  const int r = t.column("reason");
+  if (r < 0) return axes;
+  for (std::size_t k = static_cast<std::size_t>(r) + 1; k < t.header.size() && !is_metric(t.header[k]); ++k)
+    axes.push_back(t.header[k]);
+  return axes;
+}
+
+CaseData case_from_summary(const CsvTable& t, std::size_t row, const std::vector<std::string>& axes) {
+  CaseData c;
+  c.id = t.cell(row, "case_id");
+  c.status = t.cell(row, "status");
+  c.reason = t.cell(row, "reason");
+  for (const auto& a : axes) c.axes.emplace_back(a, t.cell(row, a));
+  for (std::size_t k = 0; k < t.header.size(); ++k) {
+    const std::string& v = k < t.rows[row].size() ? t.rows[row][k] : std::string();
+    c.summary[t.header[k]] = v;
+    const double x = parse_number(v);
+    if (is_metric(t.header[k]) && std::isfinite(x)) c.metrics[t.header[k]] = x;
+  }
+  return c;
+}
+
+void read_metrics_file(const std::string& path, CaseData& c) {
+  const CsvTable m = read_csv(path);
+  for (const auto& name : m.header) {
+    const double x = m.number(0, name);
+    if (std::isfinite(x)) c.metrics[name] = x;
+  }
+}
+
+void read_config(const std::string& path, CaseData& c) {
+  const toml::table t = toml::parse_file(path);
+  auto num = [&](const char* key) { return t.at_path(key).value<double>().value_or(kNaN); };
+  c.rate_deg_s = num(kRateKey);
+  c.sigma_kPa = num(kStressKey);
+  c.mu_r = num(kMuRKey);
+  c.residual_window = num("output.residual_strain_window");
+  c.seed = num("case.seed");
+  c.rolling_model = t.at_path(kRollingKey).value<std::string>().value_or("rrlinear");
+  c.stiffness_input = t.at_path("contact.stiffness_input").value<std::string>().value_or("");
+}
+
+double axis_number(const CaseData& c, const std::string& key) {
+  for (const auto& [k, v] : c.axes)
+    if (k == key) return parse_number(v);
+  return kNaN;
+}
+
+// Missing factor values from the axes, then from the case id ("LR-200-RF", "HR-500", "R10-200").
+void fill_factors(CaseData& c) {
+  auto fill = [](double& v, double alt) {
+    if (!std::isfinite(v)) v = alt;
+  };
+  fill(c.rate_deg_s, axis_number(c, kRateKey));
+  fill(c.sigma_kPa, axis_number(c, kStressKey));
+  fill(c.mu_r, axis_number(c, kMuRKey));
+  fill(c.seed, axis_number(c, "case.seed"));
+  if (const auto it = c.summary.find("seed"); it != c.summary.end()) fill(c.seed, parse_number(it->second));
+  for (const auto& [k, v] : c.axes)
+    if (k == kRollingKey) c.rolling_model = v;
+  const auto tok = split(c.id, '-');
+  const bool id_rf = std::find(tok.begin(), tok.end(), "RF") != tok.end();
+  if (!tok.empty()) {
+    if (tok[0] == "LR") fill(c.rate_deg_s, 5.28);
+    if (tok[0] == "HR") fill(c.rate_deg_s, 52.8);
+    if (tok[0].size() > 1 && tok[0][0] == 'R') fill(c.rate_deg_s, parse_number(tok[0].substr(1)));
+  }
+  if (tok.size() > 1) fill(c.sigma_kPa, parse_number(tok[1]));
+  c.rf = std::isfinite(c.mu_r) ? (c.mu_r > 0.0 && c.rolling_model != "none") : id_rf;
+}
+
+void load_case_files(const fs::path& dir, CaseData& c, std::vector<std::string>& warnings) {
+  auto warn = [&](const std::string& w) { warnings.push_back("case " + c.id + ": " + w); };
+  if (!fs::is_directory(dir)) {
+    warn("no case directory " + dir.string());
+  }
+  try {
+    if (fs::exists(dir / "status.csv")) c.status_kv = read_key_values((dir / "status.csv").string());
+    if (c.metrics.empty() && fs::exists(dir / "metrics.csv"))
+      read_metrics_file((dir / "metrics.csv").string(), c);
+    if (fs::exists(dir / "timeseries.csv")) c.series = read_csv((dir / "timeseries.csv").string());
+    if (fs::exists(dir / "profile.csv")) c.profile = read_csv((dir / "profile.csv").string());
+  } catch (const std::exception& e) {
+    warn(e.what());
+  }
+  if (fs::exists(dir / "config.toml")) {
+    try {
+      read_config((dir / "config.toml").string(), c);
+    } catch (const std::exception& e) {
+      warn(std::string("config.toml: ") + e.what());
+    }
+  }
+  if (c.status.empty()) c.status = c.status_kv.get("status", "unknown");
+  if (c.reason.empty()) c.reason = c.status_kv.get("reason");
+  if (c.complete() && c.series.empty()) warn("complete but no timeseries.csv");
+  fill_factors(c);
+  if (!std::isfinite(c.sigma_kPa)) warn("normal stress unknown (no config.toml, axis or id)");
+}
+
+CaseData blank_case(const std::string& id) {
+  CaseData c;
+  c.id = id;
+  return c;
+}
+}  // namespace
+
+std::string CaseData::rate_label() const {
+  if (std::abs(rate_deg_s - 5.28) < 1e-6) return "LR";
+  if (std::abs(rate_deg_s - 52.8) < 1e-6) return "HR";
+  return "R" + fmt_num(rate_deg_s, 6);
+}
+
+double CaseData::metric(const std::string& name) const {
+  const auto it = metrics.find(name);
+  return it == metrics.end() ? kNaN : it->second;
+}
+
+std::string CaseData::info(const std::string& key) const {
+  const auto it = summary.find(key);
+  if (it != summary.end() && !it->second.empty()) return it->second;
+  return status_kv.get(key);
+}
+
+std::vector<double> StudyData::stress_levels() const {
+  std::vector<double> s;
+  for (const auto& c : cases)
+    if (std::isfinite(c.sigma_kPa) &&
+        std::none_of(s.begin(), s.end(), [&](double x) { return std::abs(x - c.sigma_kPa) < 1e-9; }))
+      s.push_back(c.sigma_kPa);
+  std::sort(s.begin(), s.end());
+  return s;
+}
+
+StudyData load_study(const std::string& dir, std::vector<std::string>& warnings) {
+  StudyData s;
+  s.dir = dir;
+  const fs::path d = fs::path(dir).lexically_normal();
+  if (fs::exists(d / "study.csv")) {
+    s.info = read_key_values((d / "study.csv").string());
+  } else {
+    warnings.push_back("no study.csv in " + dir);
+  }
+  std::string base = d.filename().string();
+  if (base.empty()) base = d.parent_path().filename().string();
+  s.name = s.info.get("name", base);
+  s.axes = split(s.info.get("axes"), ';');
+  if (fs::exists(d / "summary.csv")) {
+    const CsvTable t = read_csv((d / "summary.csv").string());
+    if (s.axes.empty()) s.axes = axes_from_header(t);
+    for (std::size_t r = 0; r < t.rows.size(); ++r) {
+      s.cases.push_back(case_from_summary(t, r, s.axes));
+    }
+  } else {
+    warnings.push_back("no summary.csv in " + dir + ": cases found from their directories");
+    std::vector<std::string> ids;
+    if (fs::is_directory(d))
+      for (const auto& e : fs::directory_iterator(d))
+        if (e.is_directory() && fs::exists(e.path() / "status.csv"))
+          ids.push_back(e.path().filename().string());
+    std::sort(ids.begin(), ids.end());
+    for (const auto& id : ids) s.cases.push_back(blank_case(id));
+    if (ids.empty()) throw std::runtime_error("no summary.csv and no case directories in " + dir);
+  }
+  for (auto& c : s.cases) load_case_files(d / c.id, c, warnings);
+  return s;
+}
+
+double value_at(const CsvTable& t, const std::string& xcol, const std::string& ycol, double x) {
+  const auto xs = t.numbers(xcol), ys = t.numbers(ycol);
+  for (std::size_t k = 1; k < xs.size(); ++k)
+    if (xs[k - 1] <= x && x <= xs[k]) {
+      const double span = xs[k] - xs[k - 1];
+      const double w = span > 0.0 ? (x - xs[k - 1]) / span : 0.0;
+      return ys[k - 1] + w * (ys[k] - ys[k - 1]);
+    }
+  return xs.size() == 1 && xs[0] == x ? ys[0] : kNaN;
+}
+
+std::string fmt_num(double v, int digits) {
+  if (!std::isfinite(v)) return "—";
+  return fmt::format("{:.{}g}", v, digits);
+}
+
+}  // namespace study

@@ -1,0 +1,268 @@
+#include "study/runner.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "dem/checkpoint.hpp"
+#include "dem/ringshear/metrics.hpp"
+#include "dem/ringshear/run_case.hpp"
+#include "dem/ringshear/specimen.hpp"
+
+#ifndef RINGSHEAR_GIT_COMMIT
+#define RINGSHEAR_GIT_COMMIT "unknown"
+#endif
+
+namespace study {
+
+namespace fs = std::filesystem;
+namespace rs = dem::ringshear;
+
+namespace {
+
+std::map<std::string, std::string> read_kv(const std::string& path) {
+  std::map<std::string, std::string> kv;
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    const auto c = line.find(',');
+    if (c != std::string::npos) kv[line.substr(0, c)] = line.substr(c + 1);
+  }
+  return kv;
+}
+
+std::pair<std::vector<std::string>, std::vector<std::string>> read_row_csv(const std::string& path) {
+  std::ifstream in(path);
+  std::string head, row;
+  std::getline(in, head);
+  std::getline(in, row);
+  auto split = [](const std::string& s) {
+    std::vector<std::string> out;
+    std::stringstream ss(s);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) out.push_back(cell);
+    return out;
+  };
+  return {split(head), split(row)};
+}
+
+std::string case_dir(const std::string& study_dir, const Case& c) { return study_dir + "/" + c.id; }
+
+bool is_done(const std::string& study_dir, const Case& c) {
+  const std::string d = case_dir(study_dir, c);
+  if (!fs::exists(d + "/metrics.csv")) return false;
+  auto kv = read_kv(d + "/status.csv");
+  return kv["status"] == "complete" && kv["config_hash"] == c.config_hash;
+}
+
+std::string csv_cell(std::string s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string o = "\"";
+  for (char ch : s) o += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return o + "\"";
+}
+
+std::string plain(const std::string& v) {
+  if (v.size() >= 2 && v.front() == '"' && v.back() == '"') return v.substr(1, v.size() - 2);
+  return v;
+}
+
+void write_study_meta(const Plan& plan, const std::string& study_dir) {
+  std::string axes;
+  for (const auto& a : plan.axes) axes += (axes.empty() ? "" : ";") + a;
+  const std::time_t t = std::time(nullptr);
+  char when[64];
+  std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  const std::string meta = "key,value\nname," + plan.name + "\nsweep_file," + csv_cell(plan.sweep_file) +
+                           "\nbase_file," + csv_cell(plan.base_file) + "\ncommit," + RINGSHEAR_GIT_COMMIT +
+                           "\ncreated," + when + "\ncases," + std::to_string(plan.cases.size()) + "\naxes," + axes + "\n";
+  dem::write_file_atomic(study_dir + "/study.csv", meta);
+}
+
+// Runs f(i) for i in [0, n) on `jobs` threads, each with `threads` OpenMP threads.
+void parallel_for(int n, int jobs, int threads, const std::function<void(int)>& f) {
+  std::atomic<int> next{0};
+  auto worker = [&] {
+    omp_set_num_threads(std::max(1, threads));
+    for (int i; (i = next++) < n;) f(i);
+  };
+  std::vector<std::thread> pool;
+  for (int k = 0; k < std::max(1, std::min(jobs, n)); ++k) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+}
+
+std::string fmt_time(double s) {
+  char b[32];
+  if (s < 120) {
+    std::snprintf(b, sizeof b, "%.0f s", s);
+  } else if (s < 7200) {
+    std::snprintf(b, sizeof b, "%.1f min", s / 60);
+  } else {
+    std::snprintf(b, sizeof b, "%.1f h", s / 3600);
+  }
+  return b;
+}
+
+}  // namespace
+
+std::string build_summary(const Plan& plan, const std::string& study_dir) {
+  const auto metrics = rs::metric_names();
+  std::string o = "case_id,status,reason";
+  for (const auto& a : plan.axes) o += "," + a;
+  for (const auto& m : metrics) o += "," + m;
+  // machine-dependent columns last, so that results can be compared without them
+  o += ",config_hash,specimen_key,seed,dt_s,commit,wall_s,threads\n";
+  for (const Case& c : plan.cases) {
+    const std::string d = case_dir(study_dir, c);
+    auto kv = read_kv(d + "/status.csv");
+    std::string status = kv.count("status") ? kv["status"] : "pending";
+    if (status == "complete" && kv["config_hash"] != c.config_hash) status = "stale";
+    o += csv_cell(c.id) + "," + status + "," + csv_cell(kv["reason"]);
+    for (const auto& a : plan.axes) {
+      std::string v;
+      for (const auto& [k, x] : c.axis_values)
+        if (k == a) v = plain(x);
+      o += "," + csv_cell(v);
+    }
+    std::map<std::string, std::string> mv;
+    if (status == "complete" && fs::exists(d + "/metrics.csv")) {
+      auto [h, r] = read_row_csv(d + "/metrics.csv");
+      for (std::size_t k = 0; k < h.size() && k < r.size(); ++k) mv[h[k]] = r[k];
+    }
+    for (const auto& m : metrics) o += "," + mv[m];
+    double wall = 0.0;
+    try {
+      wall = std::stod(kv["prep_wall_s"]) * (kv["prep_from_cache"] == "0" ? 1.0 : 0.0) + std::stod(kv["shear_wall_s"]);
+    } catch (...) {
+    }
+    char wb[32];
+    std::snprintf(wb, sizeof wb, "%.1f", wall);
+    o += "," + c.config_hash + "," + c.specimen_key + "," + std::to_string(c.config.seed) + "," + kv["dt_s"] + "," +
+         kv["commit"] + "," + wb + "," + kv["threads"] + "\n";
+  }
+  return o;
+}
+
+StudyOutcome run_study(const Plan& plan, const RunOptions& opt) {
+  StudyOutcome out;
+  out.cases = static_cast<int>(plan.cases.size());
+  out.study_dir = opt.out_root + "/" + plan.name;
+  out.summary_csv = out.study_dir + "/summary.csv";
+  fs::create_directories(out.study_dir);
+  write_study_meta(plan, out.study_dir);
+  const std::string cache = opt.cache_dir.empty() ? opt.out_root + "/specimens" : opt.cache_dir;
+  std::mutex mu;
+  auto log = [&](const std::string& s) {
+    std::lock_guard<std::mutex> lock(mu);
+    if (opt.log) opt.log(s);
+  };
+
+  std::vector<int> todo;
+  for (int i = 0; i < out.cases; ++i) {
+    if (is_done(out.study_dir, plan.cases[i])) {
+      ++out.cached;
+      log("case " + std::to_string(i + 1) + "/" + std::to_string(out.cases) + " " + plan.cases[i].id +
+          ": cached (finished earlier with the same configuration " + plan.cases[i].config_hash + ")");
+    } else {
+      todo.push_back(i);
+    }
+  }
+  dem::write_file_atomic(out.summary_csv, build_summary(plan, out.study_dir));
+  if (todo.empty()) {
+    out.complete = out.cached;
+    log("all " + std::to_string(out.cases) + " cases cached; nothing to run");
+    return out;
+  }
+
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  int jobs = opt.jobs > 0 ? opt.jobs : std::min<int>(cores, static_cast<int>(todo.size()));
+  const int threads = opt.threads > 0 ? opt.threads : std::max(1, cores / jobs);
+  log("running " + std::to_string(todo.size()) + " case(s): " + std::to_string(jobs) + " at a time, " +
+      std::to_string(threads) + " thread(s) each");
+
+  // progress: fraction of each case done; study ETA from the work done so far
+  std::vector<double> frac(out.cases, 0.0);
+  for (int i = 0; i < out.cases; ++i)
+    if (std::find(todo.begin(), todo.end(), i) == todo.end()) frac[i] = 1.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  double done_at_start = 0.0;
+  for (double f : frac) done_at_start += f;
+  auto show = [&](int i, double f) {
+    std::lock_guard<std::mutex> lock(mu);
+    frac[i] = f;
+    if (!opt.status || opt.quiet) return;
+    double done = 0.0;
+    for (double x : frac) done += x;
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double rate = (done - done_at_start) / std::max(el, 1e-9);
+    std::string s = "study " + plan.name + ": " + std::to_string(static_cast<int>(done * 100.0 / out.cases)) + " %";
+    for (int k = 0; k < out.cases; ++k)
+      if (frac[k] > 0.0 && frac[k] < 1.0) {
+        char b[64];
+        std::snprintf(b, sizeof b, " | %d/%d %s %.0f %%", k + 1, out.cases, plan.cases[k].id.c_str(), frac[k] * 100);
+        s += b;
+      }
+    if (rate > 0) s += " | ETA " + fmt_time((out.cases - done) / rate);
+    opt.status(s);
+  };
+
+  // 1. one preparation per distinct specimen
+  std::vector<int> firsts;
+  std::set<std::string> keys;
+  for (int i : todo)
+    if (keys.insert(plan.cases[i].specimen_key).second) firsts.push_back(i);
+  parallel_for(static_cast<int>(firsts.size()), jobs, threads, [&](int k) {
+    const Case& c = plan.cases[firsts[k]];
+    rs::Hooks h;
+    h.log = [&](const std::string& s) { log("[specimen " + c.specimen_key.substr(0, 8) + "] " + s); };
+    try {
+      (void)rs::prepare_specimen(c.config, cache, h);
+    } catch (const std::exception& e) {
+      log("[specimen " + c.specimen_key.substr(0, 8) + "] preparation failed: " + e.what());
+    }
+  });
+
+  // 2. the cases
+  parallel_for(static_cast<int>(todo.size()), jobs, threads, [&](int k) {
+    const int i = todo[k];
+    const Case& c = plan.cases[i];
+    const std::string tag = std::to_string(i + 1) + "/" + std::to_string(out.cases) + " " + c.id;
+    rs::CaseOptions co;
+    co.out_root = opt.out_root;
+    co.cache_dir = cache;
+    co.case_id = c.id;
+    co.hooks.log = [&](const std::string& s) { log("[" + tag + "] " + s); };
+    co.hooks.fraction = [&, i](double f) { show(i, f); };
+    rs::CaseResult r;
+    try {
+      r = rs::run_case(c.config, co);
+    } catch (const std::exception& e) {
+      r.status = "failed";
+      r.reason = e.what();
+      const std::string d = case_dir(out.study_dir, c);
+      fs::create_directories(d);
+      dem::write_file_atomic(d + "/status.csv", "key,value\nstatus,failed\nreason," + csv_cell(r.reason) +
+                                                    "\nconfig_hash," + c.config_hash + "\n");
+    }
+    log("case " + tag + ": " + r.status + (r.reason.empty() ? "" : " (" + r.reason + ")"));
+    show(i, 1.0);
+    std::lock_guard<std::mutex> lock(mu);
+    (r.status == "complete" ? out.complete : out.failed) += 1;
+    dem::write_file_atomic(out.summary_csv, build_summary(plan, out.study_dir));
+  });
+  out.complete += out.cached;
+  return out;
+}
+
+}  // namespace study

@@ -1,0 +1,278 @@
+#include "study/sweep.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "dem/ringshear/run_case.hpp"
+#include "dem/scene/toml_input.hpp"
+
+namespace study {
+
+namespace fs = std::filesystem;
+using dem::input::InputError;
+using dem::ringshear::Override;
+using dem::ringshear::Overrides;
+
+namespace {
+
+std::string toml_text(const toml::node& n, const std::string& file) {
+  std::ostringstream o;
+  if (const toml::array* a = n.as_array()) {
+    o << "[";
+    for (std::size_t k = 0; k < a->size(); ++k) o << (k ? ", " : "") << toml_text(*a->get(k), file);
+    o << "]";
+  } else if (auto s = n.value_exact<std::string>()) {
+    o << '"' << *s << '"';
+  } else if (auto d = n.value_exact<double>()) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%.17g", *d);
+    std::string t = b;
+    for (int prec = 15; prec <= 17; ++prec) {
+      std::snprintf(b, sizeof b, "%.*g", prec, *d);
+      if (std::strtod(b, nullptr) == *d) {
+        t = b;
+        break;
+      }
+    }
+    if (t.find_first_of(".eEn") == std::string::npos) t += ".0";
+    o << t;
+  } else if (auto i = n.value_exact<std::int64_t>()) {
+    o << *i;
+  } else if (auto b = n.value_exact<bool>()) {
+    o << (*b ? "true" : "false");
+  } else {
+    throw InputError(file, static_cast<int>(n.source().begin.line), "",
+                     "sweep values must be numbers, strings, booleans or arrays of them");
+  }
+  return o.str();
+}
+
+// Display form of a value for ids: strings unquoted, numbers as written.
+std::string plain(const std::string& v) {
+  if (v.size() >= 2 && v.front() == '"' && v.back() == '"') return v.substr(1, v.size() - 2);
+  std::string s = v;
+  if (s.size() > 2 && s.substr(s.size() - 2) == ".0") s.resize(s.size() - 2);
+  return s;
+}
+
+std::string sanitize(std::string s) {
+  for (char& c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '_')) c = '_';
+  return s;
+}
+
+const std::set<std::string> kPaperAxes{"loading.shear_rate_deg_per_s", "loading.normal_stress_kPa",
+                                       "contact.ball_ball.mu_r"};
+
+struct AxisSpec {
+  std::string key;
+  int line;
+  std::vector<std::string> values;
+};
+
+}  // namespace
+
+Plan make_plan(const std::string& path, const Overrides& cli) {
+  Plan plan;
+  plan.sweep_file = path;
+  plan.name = fs::path(path).stem().string();
+  const toml::table root = dem::input::parse_file(path);
+  const toml::node* sweep_node = root.get("sweep");
+  const auto keys = dem::ringshear::valid_keys();
+
+  std::vector<AxisSpec> axes;
+  Overrides common;
+  std::vector<std::pair<std::string, Overrides>> explicit_cases;
+  std::string mode = "grid";
+  std::int64_t replicates = 1;
+
+  if (!sweep_node) {
+    plan.base_file = path;  // a plain case file: the study is named after its [case] name
+    plan.name = dem::ringshear::read_config(path, cli).name;
+  } else {
+    const toml::table* st = sweep_node->as_table();
+    if (!st) throw InputError(path, static_cast<int>(sweep_node->source().begin.line), "sweep", "expected a table [sweep]");
+    // every other top-level table of a sweep file would be ignored: refuse it
+    for (const auto& [k, v] : root)
+      if (k.str() != "sweep")
+        throw InputError(path, static_cast<int>(v.source().begin.line), std::string(k.str()),
+                         "a sweep file holds only [sweep]; put case keys in the base file or in [sweep.set]");
+    dem::input::TableReader sr(*st, path, "sweep");
+    plan.name = sr.string("name", plan.name);
+    const std::string base = sr.string("base", "");
+    sr.require(!base.empty(), "base", "missing: the case file the sweep starts from, e.g. base = \"paper.toml\"");
+    plan.base_file = (fs::path(path).parent_path() / base).lexically_normal().string();
+    sr.require(fs::exists(plan.base_file), "base", "no such file: " + plan.base_file);
+    mode = sr.string("mode", "grid");
+    sr.require(mode == "grid" || mode == "zip", "mode", "expected \"grid\" or \"zip\"");
+    replicates = sr.integer("replicates", 1);
+    sr.require(replicates >= 1 && replicates <= 1000, "replicates", "must be in 1..1000");
+    auto check_key = [&](const std::string& k, int line) {
+      if (std::find(keys.begin(), keys.end(), k) != keys.end()) return;
+      const std::string hint = dem::input::closest_key(k, keys);
+      throw InputError(path, line, k, "not a config key" + (hint.empty() ? std::string() : "; did you mean '" + hint + "'?"));
+    };
+    auto read_set = [&](const toml::table& t) {
+      Overrides o;
+      for (const auto& [k, v] : t) {
+        const int line = static_cast<int>(v.source().begin.line);
+        check_key(std::string(k.str()), line);
+        o.push_back({std::string(k.str()), toml_text(v, path), path, line});
+      }
+      return o;
+    };
+    if (sr.has("set")) {
+      auto t = st->get("set")->as_table();
+      sr.require(t != nullptr, "set", "expected a table of key = value");
+      common = read_set(*t);
+    }
+    if (sr.has("axes")) {
+      auto t = st->get("axes")->as_table();
+      sr.require(t != nullptr, "axes", "expected a table of key = [values]");
+      for (const auto& [k, v] : *t) {
+        const int line = static_cast<int>(v.source().begin.line);
+        check_key(std::string(k.str()), line);
+        const toml::array* a = v.as_array();
+        if (!a || a->empty())
+          throw InputError(path, line, std::string(k.str()), "an axis needs a non-empty list of values");
+        AxisSpec ax{std::string(k.str()), line, {}};
+        for (const auto& e : *a) ax.values.push_back(toml_text(e, path));
+        axes.push_back(std::move(ax));
+      }
+    }
+    if (sr.has("case")) {
+      const toml::array* a = st->get("case")->as_array();
+      sr.require(a != nullptr, "case", "expected an array of tables [[sweep.case]]");
+      for (std::size_t k = 0; k < a->size(); ++k) {
+        const toml::table* ct = a->get(k)->as_table();
+        sr.require(ct != nullptr, "case", "expected an array of tables [[sweep.case]]");
+        dem::input::TableReader cr(*ct, path, "sweep.case[" + std::to_string(k) + "]");
+        const std::string id = cr.string("id", "");
+        Overrides o;
+        if (cr.has("set")) {
+          auto t = ct->get("set")->as_table();
+          cr.require(t != nullptr, "set", "expected an inline table { key = value, ... }");
+          o = read_set(*t);
+        }
+        cr.finish();
+        explicit_cases.emplace_back(id, std::move(o));
+      }
+    }
+    sr.finish();
+    if (mode == "zip")
+      for (const AxisSpec& a : axes)
+        if (a.values.size() != axes.front().values.size())
+          throw InputError(path, a.line, a.key, "zip mode needs axes of equal length (" +
+                                                    std::to_string(axes.front().values.size()) + " vs " +
+                                                    std::to_string(a.values.size()) + ")");
+  }
+  for (const AxisSpec& a : axes) plan.axes.push_back(a.key);
+  if (replicates > 1) plan.axes.push_back("case.seed");
+
+  // combinations of axis values (indices)
+  std::vector<std::vector<std::size_t>> combos;
+  if (!axes.empty()) {
+    if (mode == "zip") {
+      for (std::size_t i = 0; i < axes.front().values.size(); ++i) combos.push_back(std::vector<std::size_t>(axes.size(), i));
+    } else {
+      combos.push_back({});
+      for (const AxisSpec& a : axes) {
+        std::vector<std::vector<std::size_t>> next;
+        for (const auto& c : combos)
+          for (std::size_t i = 0; i < a.values.size(); ++i) {
+            auto d = c;
+            d.push_back(i);
+            next.push_back(std::move(d));
+          }
+        combos = std::move(next);
+      }
+    }
+  } else if (explicit_cases.empty()) {
+    combos.push_back({});  // the base case alone
+  }
+
+  struct Raw {
+    std::string id;
+    Overrides o;
+    std::vector<std::pair<std::string, std::string>> values;
+  };
+  std::vector<Raw> raws;
+  for (const auto& c : combos) {
+    Raw r;
+    r.o = common;
+    for (std::size_t k = 0; k < axes.size(); ++k) {
+      r.o.push_back({axes[k].key, axes[k].values[c[k]], path, axes[k].line});
+      r.values.emplace_back(axes[k].key, axes[k].values[c[k]]);
+    }
+    raws.push_back(std::move(r));
+  }
+  for (auto& [id, o] : explicit_cases) {
+    Raw r;
+    r.id = id;
+    r.o = common;
+    r.o.insert(r.o.end(), o.begin(), o.end());
+    for (const Override& x : o) r.values.emplace_back(x.key, x.value);
+    raws.push_back(std::move(r));
+  }
+
+  const bool paper_ids =
+      std::all_of(axes.begin(), axes.end(), [](const AxisSpec& a) { return kPaperAxes.count(a.key) > 0; });
+  for (Raw& r : raws)
+    for (std::int64_t rep = 0; rep < replicates; ++rep) {
+      Case c;
+      c.overrides = r.o;
+      c.axis_values = r.values;
+      c.config = dem::ringshear::read_config(plan.base_file, c.overrides);  // validates (throws with location)
+      if (replicates > 1) {
+        const std::int64_t seed = c.config.seed + rep;
+        c.overrides.push_back({"case.seed", std::to_string(seed), path, 0});
+        c.axis_values.emplace_back("case.seed", std::to_string(seed));
+        c.config.seed = seed;
+      }
+      for (const Override& o : cli) c.overrides.push_back(o);
+      c.config = dem::ringshear::read_config(plan.base_file, c.overrides);
+      c.config.name = plan.name;
+      if (!r.id.empty()) {
+        c.id = sanitize(r.id);
+      } else if (paper_ids) {
+        c.id = dem::ringshear::case_id(c.config);
+      } else {
+        std::string id;
+        for (const auto& [k, v] : r.values) {
+          const auto dot = k.rfind('.');
+          id += (id.empty() ? "" : "_") + k.substr(dot + 1) + "-" + plain(v);
+        }
+        c.id = sanitize(id.empty() ? dem::ringshear::case_id(c.config) : id);
+      }
+      if (replicates > 1) c.id += "-s" + std::to_string(c.config.seed);
+      c.config_hash = dem::ringshear::config_hash(c.config);
+      c.specimen_key = dem::ringshear::specimen_key(c.config);
+      plan.cases.push_back(std::move(c));
+    }
+
+  // ids must be unique
+  std::map<std::string, int> seen;
+  for (Case& c : plan.cases)
+    if (seen[c.id]++ > 0) c.id += "-" + std::to_string(seen[c.id]);
+  return plan;
+}
+
+std::string describe(const Plan& p) {
+  std::ostringstream o;
+  std::set<std::string> specimens;
+  for (const Case& c : p.cases) specimens.insert(c.specimen_key);
+  o << "study " << p.name << ": " << p.cases.size() << " case(s), " << specimens.size()
+    << " distinct specimen(s); base " << p.base_file << "\n";
+  for (std::size_t k = 0; k < p.cases.size(); ++k) {
+    const Case& c = p.cases[k];
+    o << "  " << (k + 1) << ". " << c.id << "  [config " << c.config_hash << ", specimen " << c.specimen_key << "]";
+    for (const auto& [key, v] : c.axis_values) o << "  " << key << "=" << plain(v);
+    o << "\n";
+  }
+  return o.str();
+}
+
+}  // namespace study
