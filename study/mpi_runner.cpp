@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "dem/checkpoint.hpp"
+#include "dem/ringshear/config_toml.hpp"
 #include "dem/ringshear/run_case.hpp"
 #include "dem/ringshear/specimen.hpp"
 #include "study/runner.hpp"
@@ -27,7 +28,7 @@ bool mpi_available() { return true; }
 
 namespace {
 constexpr int kTagToMaster = 1, kTagToWorker = 2;
-enum Kind { kStop = 0, kSpecimen = 1, kCase = 2, kReady = 3 };
+enum Kind { kStop = 0, kSpecimen = 1, kCase = 2, kReady = 3, kDeposit = 4 };
 
 bool finished(const std::string& dir, const Case& c) {
   std::ifstream in(dir + "/" + c.id + "/status.csv");
@@ -61,7 +62,9 @@ StudyOutcome run_study_mpi(const Plan& plan, const RunOptions& opt) {
         if (opt.log) opt.log("[rank " + std::to_string(rank) + " " + c.id + "] " + s);
       };
       try {
-        if (task[0] == kSpecimen) {
+        if (task[0] == kDeposit) {
+          rs::ensure_deposit(c.config, cache, h);
+        } else if (task[0] == kSpecimen) {
           (void)rs::prepare_specimen(c.config, cache, h);
         } else {
           rs::CaseOptions co;
@@ -88,8 +91,8 @@ StudyOutcome run_study_mpi(const Plan& plan, const RunOptions& opt) {
   out.study_dir = study_dir;
   out.summary_csv = study_dir + "/summary.csv";
   fs::create_directories(study_dir);
-  std::deque<int> specimens, cases;
-  std::set<std::string> keys;
+  std::deque<int> deposits, specimens, cases;
+  std::set<std::string> keys, dkeys;
   for (int i = 0; i < out.cases; ++i) {
     if (finished(study_dir, plan.cases[i])) {
       ++out.cached;
@@ -98,18 +101,25 @@ StudyOutcome run_study_mpi(const Plan& plan, const RunOptions& opt) {
     }
     cases.push_back(i);
     if (keys.insert(plan.cases[i].specimen_key).second) specimens.push_back(i);
+    if (dkeys.insert(rs::deposit_key(plan.cases[i].config)).second) deposits.push_back(i);
   }
   if (opt.log)
     opt.log("MPI: " + std::to_string(size - 1) + " worker rank(s), " + std::to_string(specimens.size()) +
             " specimen(s), " + std::to_string(cases.size()) + " case(s) to run");
-  int specimens_running = 0, stopped = 0;
+  int deposits_running = 0, specimens_running = 0, stopped = 0;
   std::deque<int> idle;
   auto send = [](int to, int kind, int index) {
     int task[2] = {kind, index};
     MPI_Send(task, 2, MPI_INT, to, kTagToWorker, MPI_COMM_WORLD);
   };
   auto dispatch = [&](int w) {
-    if (!specimens.empty()) {
+    if (!deposits.empty()) {
+      send(w, kDeposit, deposits.front());
+      deposits.pop_front();
+      ++deposits_running;
+    } else if (deposits_running > 0) {
+      idle.push_back(w);  // specimens wait for their deposited bed
+    } else if (!specimens.empty()) {
       send(w, kSpecimen, specimens.front());
       specimens.pop_front();
       ++specimens_running;
@@ -127,6 +137,7 @@ StudyOutcome run_study_mpi(const Plan& plan, const RunOptions& opt) {
     int msg[3];
     MPI_Status st;
     MPI_Recv(msg, 3, MPI_INT, MPI_ANY_SOURCE, kTagToMaster, MPI_COMM_WORLD, &st);
+    if (msg[0] == kDeposit) --deposits_running;
     if (msg[0] == kSpecimen) --specimens_running;
     if (msg[0] == kCase) {
       (msg[2] ? out.complete : out.failed) += 1;
@@ -134,12 +145,13 @@ StudyOutcome run_study_mpi(const Plan& plan, const RunOptions& opt) {
       dem::write_file_atomic(out.summary_csv, build_summary(plan, study_dir));
     }
     dispatch(st.MPI_SOURCE);
-    if (specimens_running == 0 && specimens.empty())
-      while (!idle.empty()) {
-        const int w = idle.front();
-        idle.pop_front();
-        dispatch(w);
-      }
+    // waiting workers get another chance once a stage may have finished (each at most once per message:
+    // a worker that still has to wait goes back to the queue)
+    for (std::size_t k = idle.size(); k > 0; --k) {
+      const int w = idle.front();
+      idle.pop_front();
+      dispatch(w);
+    }
   }
   dem::write_file_atomic(out.summary_csv, build_summary(plan, study_dir));
   out.complete += out.cached;

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "dem/checkpoint.hpp"
+#include "dem/ringshear/config_toml.hpp"
 #include "dem/ringshear/metrics.hpp"
 #include "dem/ringshear/run_case.hpp"
 #include "dem/ringshear/specimen.hpp"
@@ -217,15 +218,38 @@ StudyOutcome run_study(const Plan& plan, const RunOptions& opt) {
     opt.status(s);
   };
 
-  // 1. one preparation per distinct specimen
-  std::vector<int> firsts;
-  std::set<std::string> keys;
-  for (int i : todo)
+  // 1. one deposition per distinct deposited bed, then one preparation per distinct specimen
+  std::vector<int> deposits, firsts;
+  std::set<std::string> dkeys, keys;
+  for (int i : todo) {
+    if (dkeys.insert(rs::deposit_key(plan.cases[i].config)).second) deposits.push_back(i);
     if (keys.insert(plan.cases[i].specimen_key).second) firsts.push_back(i);
+  }
+  parallel_for(static_cast<int>(deposits.size()), jobs, threads, [&](int k) {
+    const Case& c = plan.cases[deposits[k]];
+    const std::string tag = "[deposit " + rs::deposit_key(c.config).substr(0, 8) + "] ";
+    rs::Hooks h;
+    h.log = [&](const std::string& s) { log(tag + s); };
+    if (opt.status && !opt.quiet)
+      h.progress = [&](const std::string& s) {
+        std::lock_guard<std::mutex> lock(mu);
+        opt.status(tag + s);
+      };
+    try {
+      rs::ensure_deposit(c.config, cache, h);
+    } catch (const std::exception& e) {
+      log(tag + "deposition failed: " + e.what());
+    }
+  });
   parallel_for(static_cast<int>(firsts.size()), jobs, threads, [&](int k) {
     const Case& c = plan.cases[firsts[k]];
     rs::Hooks h;
     h.log = [&](const std::string& s) { log("[specimen " + c.specimen_key.substr(0, 8) + "] " + s); };
+    if (opt.status && !opt.quiet)
+      h.progress = [&](const std::string& s) {
+        std::lock_guard<std::mutex> lock(mu);
+        opt.status("[specimen " + c.specimen_key.substr(0, 8) + "] " + s);
+      };
     try {
       (void)rs::prepare_specimen(c.config, cache, h);
     } catch (const std::exception& e) {

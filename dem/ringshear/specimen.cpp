@@ -142,13 +142,44 @@ Cell cell_for(World& w, const RingShearConfig& cfg, double top_z0) {
   return c;
 }
 
+void ensure_deposit(const RingShearConfig& cfg, const std::string& cache_dir, const Hooks& hooks) {
+  namespace fs = std::filesystem;
+  fs::create_directories(cache_dir);
+  const std::string dep_path = cache_dir + "/" + deposit_key(cfg) + ".deposit.ckpt";
+  if (fs::exists(dep_path)) {
+    hooks.info("deposited bed reused from " + dep_path);
+    return;
+  }
+  World w;
+  PrepReport rep;
+  std::int64_t steps = 0;
+  configure_world(w, cfg, false);
+  const double z_hi = make_cloud(w, cfg);
+  const double top_z0 = z_hi + cfg.cell.flange_height + cfg.specimen.diameter;
+  build_cell(w, cfg.cell, top_z0, top_z0 + cfg.specimen.diameter);
+  hooks.info(fmt("cloud: %.0f particles up to z = %.1f mm; dt = %.3e s", double(w.particles.size()), z_hi * 1e3, w.dt));
+  w.gravity = Vec3(0, 0, -kGravity);
+  w.model.local_damping = cfg.preparation.deposit_local_damping;
+  const double t_fall = std::sqrt(2.0 * z_hi / kGravity);
+  const double d0 = omp_get_wtime();
+  rep.deposit_converged = run_until(
+      w, cfg.preparation.deposit_max_time, 200,
+      [&] { return w.time > t_fall && unbalanced_force_ratio(w) < cfg.preparation.deposit_ratio; }, [] {}, steps,
+      hooks, "deposit");
+  rep.deposit_time_s = w.time;
+  rep.deposit_wall_s = omp_get_wtime() - d0;
+  rep.wall_s = rep.deposit_wall_s;
+  rep.steps = steps;
+  hooks.info(fmt("deposit: %.4f s simulated, unbalanced ratio %.2e", rep.deposit_time_s, unbalanced_force_ratio(w)) +
+             (rep.deposit_converged ? "" : " (deposit_max_time_s reached before deposit_ratio)"));
+  save_checkpoint(dep_path, w, to_blob({top_z0, rep}));
+}
+
 PreparedSpecimen prepare_specimen(const RingShearConfig& cfg, const std::string& cache_dir, const Hooks& hooks) {
   namespace fs = std::filesystem;
   fs::create_directories(cache_dir);
   const std::string spec_path = cache_dir + "/" + specimen_key(cfg) + ".specimen.ckpt";
   const std::string dep_path = cache_dir + "/" + deposit_key(cfg) + ".deposit.ckpt";
-  const double wall0 = omp_get_wtime();
-
   if (fs::exists(spec_path)) {
     std::string user;
     PreparedSpecimen p{load_checkpoint(spec_path, &user), {}, {}};
@@ -164,39 +195,18 @@ PreparedSpecimen prepare_specimen(const RingShearConfig& cfg, const std::string&
   World& w = p.world;
   PrepReport& rep = p.report;
   std::int64_t steps = 0;
-  double top_z0 = 0.0;
-
-  if (fs::exists(dep_path)) {
+  const bool had_deposit = fs::exists(dep_path);
+  ensure_deposit(cfg, cache_dir, hooks);
+  {
     std::string user;
     w = load_checkpoint(dep_path, &user);
     const Blob b = from_blob(user);
-    top_z0 = b.top_z0;
-    rep = b.report;
-    rep.from_cache = 1;
-    p.cell = cell_for(w, cfg, top_z0);
-    hooks.info("deposited bed reused from " + dep_path);
-  } else {
-    configure_world(w, cfg, false);
-    const double z_hi = make_cloud(w, cfg);
-    top_z0 = z_hi + cfg.cell.flange_height + cfg.specimen.diameter;
-    p.cell = build_cell(w, cfg.cell, top_z0, top_z0 + cfg.specimen.diameter);
-    hooks.info(fmt("cloud: %.0f particles up to z = %.1f mm; dt = %.3e s", double(w.particles.size()), z_hi * 1e3,
-                   w.dt));
-    w.gravity = Vec3(0, 0, -kGravity);
-    w.model.local_damping = cfg.preparation.deposit_local_damping;
-    const double t_fall = std::sqrt(2.0 * z_hi / kGravity);
-    const double t0 = w.time, d0 = omp_get_wtime();
-    rep.deposit_converged = run_until(
-        w, cfg.preparation.deposit_max_time, 200,
-        [&] { return w.time - t0 > t_fall && unbalanced_force_ratio(w) < cfg.preparation.deposit_ratio; }, [] {},
-        steps, hooks, "deposit");
-    rep.deposit_time_s = w.time - t0;
-    rep.deposit_wall_s = omp_get_wtime() - d0;
-    hooks.info(fmt("deposit: %.4f s simulated, unbalanced ratio %.2e", rep.deposit_time_s,
-                   unbalanced_force_ratio(w)) +
-               (rep.deposit_converged ? "" : " (deposit_max_time_s reached before deposit_ratio)"));
-    save_checkpoint(dep_path, w, to_blob({top_z0, rep}));
+    rep = b.report;  // deposit time, wall time and steps: part of what this specimen cost
+    rep.from_cache = had_deposit ? 1 : 0;
+    p.cell = cell_for(w, cfg, b.top_z0);
   }
+  const double wall1 = omp_get_wtime();
+  const double top_z0 = p.cell.top_z0;
   Cell& cell = p.cell;
 
   // lower the top platen from just above the highest ball
@@ -266,7 +276,7 @@ PreparedSpecimen prepare_specimen(const RingShearConfig& cfg, const std::string&
   rep.sigma_n_kPa = cell.sigma_top(w) * 1e-3;
   rep.unbalanced_ratio = unbalanced_force_ratio(w);
   rep.steps += steps;
-  rep.wall_s += omp_get_wtime() - wall0;
+  rep.wall_s += omp_get_wtime() - wall1;
   hooks.info(fmt("specimen ready: h = %.2f mm, porosity %.4f (over the nominal cell: %.4f), sigma_n %.1f kPa",
                  rep.height_mm, rep.porosity_settled, rep.porosity_nominal, rep.sigma_n_kPa) +
              (rep.servo_converged ? "" : " (servo_max_time_s reached before servo_tolerance)"));

@@ -53,6 +53,9 @@ struct PreparedSpecimen {
 // Builds the world for a config (particles not yet placed): model, timestep, skin.
 void configure_world(World& w, const RingShearConfig& cfg, bool rolling_resistance);
 
+// Makes (or finds in cache_dir) the deposited bed for cfg.
+void ensure_deposit(const RingShearConfig& cfg, const std::string& cache_dir, const Hooks& hooks);
+
 // Prepares (or loads from cache_dir) the specimen for cfg. Throws dem::DemError on failure.
 PreparedSpecimen prepare_specimen(const RingShearConfig& cfg, const std::string& cache_dir, const Hooks& hooks);
 
