@@ -46,7 +46,7 @@ Mat3 contact_stress(const World& w, double volume, const StressOptions& opt) {
     for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p) {
       if (!nb.pair_active[p]) continue;
       const Index j = nb.pair_j[p];
-      const Vec3 l = P.x[j] - P.x[i];  // body 1 = i, body 2 = j
+      const Vec3 l = P.x[j] - P.x[i];    // body 1 = i, body 2 = j
       const Vec3 f = -nb.pair_force[p];  // force on j by i
       const double ln = l.norm();
       const Vec3 point = P.x[i] + l * (P.radius[i] / (P.radius[i] + P.radius[j])) * (ln > 0 ? 1.0 : 0.0);
@@ -62,15 +62,18 @@ Mat3 contact_stress(const World& w, double volume, const StressOptions& opt) {
 }
 
 double deviatoric_stress_q(const Mat3& s) {
-  const double j2 = ((s(0, 0) - s(1, 1)) * (s(0, 0) - s(1, 1)) + (s(1, 1) - s(2, 2)) * (s(1, 1) - s(2, 2)) +
-                     (s(2, 2) - s(0, 0)) * (s(2, 2) - s(0, 0))) /
-                        6.0 +
-                    0.25 * ((s(0, 1) + s(1, 0)) * (s(0, 1) + s(1, 0)) + (s(1, 2) + s(2, 1)) * (s(1, 2) + s(2, 1)) +
-                            (s(2, 0) + s(0, 2)) * (s(2, 0) + s(0, 2)));
+  const double j2 =
+      ((s(0, 0) - s(1, 1)) * (s(0, 0) - s(1, 1)) + (s(1, 1) - s(2, 2)) * (s(1, 1) - s(2, 2)) +
+       (s(2, 2) - s(0, 0)) * (s(2, 2) - s(0, 0))) /
+          6.0 +
+      0.25 * ((s(0, 1) + s(1, 0)) * (s(0, 1) + s(1, 0)) + (s(1, 2) + s(2, 1)) * (s(1, 2) + s(2, 1)) +
+              (s(2, 0) + s(0, 2)) * (s(2, 0) + s(0, 2)));
   return std::sqrt(3.0 * j2);
 }
 
-double mean_stress_p(const Mat3& s) { return -s.trace() / 3.0; }
+double mean_stress_p(const Mat3& s) {
+  return -s.trace() / 3.0;
+}
 
 double lens_volume(double r1, double r2, double d) {
   if (d >= r1 + r2) return 0.0;

@@ -260,8 +260,8 @@ World load_checkpoint(const std::string& path, std::string* user) {
   std::uint32_t version = 0;
   std::memcpy(&version, data.data() + sizeof(kMagic), sizeof(version));
   if (version != kCheckpointVersion)
-    throw DemError("checkpoint " + path + ": format version " + std::to_string(version) + ", this build reads " +
-                   std::to_string(kCheckpointVersion));
+    throw DemError("checkpoint " + path + ": format version " + std::to_string(version) +
+                   ", this build reads " + std::to_string(kCheckpointVersion));
   std::uint64_t size = 0;
   std::memcpy(&size, data.data() + sizeof(kMagic) + sizeof(version), sizeof(size));
   if (data.size() != head + size + sizeof(std::uint64_t))

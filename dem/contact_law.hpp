@@ -38,11 +38,11 @@ struct ContactHistory {
 };
 
 struct ContactOut {
-  Vec3 force;           // total contact force on i [N]
-  Vec3 shear;           // its shear part (spring + dashpot) [N]; torque on i is -R_i n x shear
-  Vec3 moment;          // rolling moment on i [N m]
-  double fn_linear;     // spring normal force kn delta [N]
-  bool slipping;        // Coulomb cap active this step
+  Vec3 force;        // total contact force on i [N]
+  Vec3 shear;        // its shear part (spring + dashpot) [N]; torque on i is -R_i n x shear
+  Vec3 moment;       // rolling moment on i [N m]
+  double fn_linear;  // spring normal force kn delta [N]
+  bool slipping;     // Coulomb cap active this step
 };
 
 // Rotates a stored tangential vector into the plane normal to n, keeping its magnitude (the contact

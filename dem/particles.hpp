@@ -9,16 +9,16 @@
 namespace dem {
 
 struct Particles {
-  std::vector<Vec3> x;               // position [m]            (n)
-  std::vector<Vec3> v;               // velocity [m/s]          (n)
-  std::vector<Vec3> w;               // angular velocity [rad/s] (n)
-  std::vector<Vec3> f;               // net force of the last step [N]   (n)
-  std::vector<Vec3> t;               // net torque of the last step [N m] (n)
-  std::vector<double> radius;        // [m]
-  std::vector<double> mass;          // [kg]
-  std::vector<double> inv_mass;      // [1/kg]
-  std::vector<double> inv_inertia;   // 1 / (0.4 m R²) [1/(kg m²)]
-  std::vector<Index> id;             // persistent id
+  std::vector<Vec3> x;              // position [m]            (n)
+  std::vector<Vec3> v;              // velocity [m/s]          (n)
+  std::vector<Vec3> w;              // angular velocity [rad/s] (n)
+  std::vector<Vec3> f;              // net force of the last step [N]   (n)
+  std::vector<Vec3> t;              // net torque of the last step [N m] (n)
+  std::vector<double> radius;       // [m]
+  std::vector<double> mass;         // [kg]
+  std::vector<double> inv_mass;     // [1/kg]
+  std::vector<double> inv_inertia;  // 1 / (0.4 m R²) [1/(kg m²)]
+  std::vector<Index> id;            // persistent id
 
   Index size() const { return static_cast<Index>(x.size()); }
 

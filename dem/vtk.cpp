@@ -13,7 +13,8 @@ void write_particles_vtp(const std::string& path, const World& w) {
   std::ostringstream o;
   o.precision(9);
   o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
-    << "<PolyData><Piece NumberOfPoints=\"" << P.size() << "\" NumberOfVerts=\"" << P.size() << "\">\n<Points>"
+    << "<PolyData><Piece NumberOfPoints=\"" << P.size() << "\" NumberOfVerts=\"" << P.size()
+    << "\">\n<Points>"
     << "<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
   for (Index i = 0; i < P.size(); ++i) o << P.x[i].x() << " " << P.x[i].y() << " " << P.x[i].z() << "\n";
   o << "</DataArray></Points>\n<PointData Scalars=\"radius\">\n";
@@ -22,10 +23,12 @@ void write_particles_vtp(const std::string& path, const World& w) {
   o << "</DataArray>\n<DataArray type=\"Int32\" Name=\"id\" format=\"ascii\">\n";
   for (Index i = 0; i < P.size(); ++i) o << P.id[i] << "\n";
   for (auto [name, arr] : {std::pair{"velocity", &P.v}, std::pair{"angular_velocity", &P.w}}) {
-    o << "</DataArray>\n<DataArray type=\"Float64\" Name=\"" << name << "\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+    o << "</DataArray>\n<DataArray type=\"Float64\" Name=\"" << name
+      << "\" NumberOfComponents=\"3\" format=\"ascii\">\n";
     for (const Vec3& v : *arr) o << v.x() << " " << v.y() << " " << v.z() << "\n";
   }
-  o << "</DataArray>\n</PointData>\n<Verts><DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+  o << "</DataArray>\n</PointData>\n<Verts><DataArray type=\"Int64\" Name=\"connectivity\" "
+       "format=\"ascii\">\n";
   for (Index i = 0; i < P.size(); ++i) o << i << "\n";
   o << "</DataArray><DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
   for (Index i = 0; i < P.size(); ++i) o << i + 1 << "\n";
@@ -45,7 +48,9 @@ struct Mesh {
     wall.push_back(id);
   }
 };
-Vec3 ortho(const Vec3& n) { return n.unitOrthogonal(); }
+Vec3 ortho(const Vec3& n) {
+  return n.unitOrthogonal();
+}
 }  // namespace
 
 void write_walls_vtp(const std::string& path, const World& w, double extent) {
@@ -59,15 +64,15 @@ void write_walls_vtp(const std::string& path, const World& w, double extent) {
     const int id = static_cast<int>(k);
     if (auto* p = std::get_if<PlaneWall>(&wall.shape)) {
       const Vec3 a = ortho(p->normal), b = p->normal.cross(a);
-      m.quad(pose(p->point + extent * (a + b)), pose(p->point + extent * (-a + b)), pose(p->point + extent * (-a - b)),
-             pose(p->point + extent * (a - b)), id);
+      m.quad(pose(p->point + extent * (a + b)), pose(p->point + extent * (-a + b)),
+             pose(p->point + extent * (-a - b)), pose(p->point + extent * (a - b)), id);
     } else if (auto* an = std::get_if<AnnularPlate>(&wall.shape)) {
       const Vec3 a = ortho(an->normal), b = an->normal.cross(a);
       for (int s = 0; s < seg; ++s) {
         const double t0 = 2 * kPi * s / seg, t1 = 2 * kPi * (s + 1) / seg;
         const Vec3 e0 = std::cos(t0) * a + std::sin(t0) * b, e1 = std::cos(t1) * a + std::sin(t1) * b;
-        m.quad(pose(an->center + an->r_in * e0), pose(an->center + an->r_out * e0), pose(an->center + an->r_out * e1),
-               pose(an->center + an->r_in * e1), id);
+        m.quad(pose(an->center + an->r_in * e0), pose(an->center + an->r_out * e0),
+               pose(an->center + an->r_out * e1), pose(an->center + an->r_in * e1), id);
       }
     } else if (auto* c = std::get_if<CylinderWall>(&wall.shape)) {
       const Vec3 a = ortho(c->axis), b = c->axis.cross(a);
@@ -76,8 +81,8 @@ void write_walls_vtp(const std::string& path, const World& w, double extent) {
         const double t0 = 2 * kPi * s / seg, t1 = 2 * kPi * (s + 1) / seg;
         const Vec3 e0 = c->radius * (std::cos(t0) * a + std::sin(t0) * b);
         const Vec3 e1 = c->radius * (std::cos(t1) * a + std::sin(t1) * b);
-        m.quad(pose(c->base + z0 * c->axis + e0), pose(c->base + z0 * c->axis + e1), pose(c->base + z1 * c->axis + e1),
-               pose(c->base + z1 * c->axis + e0), id);
+        m.quad(pose(c->base + z0 * c->axis + e0), pose(c->base + z0 * c->axis + e1),
+               pose(c->base + z1 * c->axis + e1), pose(c->base + z1 * c->axis + e0), id);
       }
     } else if (auto* bx = std::get_if<BoxWall>(&wall.shape)) {
       auto corner = [&](int sx, int sy, int sz) {
@@ -94,10 +99,12 @@ void write_walls_vtp(const std::string& path, const World& w, double extent) {
   std::ostringstream o;
   o.precision(9);
   o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
-    << "<PolyData><Piece NumberOfPoints=\"" << m.pts.size() << "\" NumberOfPolys=\"" << m.polys.size() << "\">\n"
+    << "<PolyData><Piece NumberOfPoints=\"" << m.pts.size() << "\" NumberOfPolys=\"" << m.polys.size()
+    << "\">\n"
     << "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
   for (const Vec3& p : m.pts) o << p.x() << " " << p.y() << " " << p.z() << "\n";
-  o << "</DataArray></Points>\n<CellData Scalars=\"wall\"><DataArray type=\"Int32\" Name=\"wall\" format=\"ascii\">\n";
+  o << "</DataArray></Points>\n<CellData Scalars=\"wall\"><DataArray type=\"Int32\" Name=\"wall\" "
+       "format=\"ascii\">\n";
   for (int id : m.wall) o << id << "\n";
   o << "</DataArray></CellData>\n<Polys><DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
   long off = 0;

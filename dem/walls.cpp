@@ -102,11 +102,15 @@ double reach_of(const CylinderWall& s, const Vec3& axis_point) {
   const double ends = std::max(std::abs(s.z_min), std::abs(s.z_max));
   return (s.base - axis_point).norm() + s.radius + (std::isfinite(ends) && ends < 1e20 ? ends : 0.0);
 }
-double reach_of(const PlaneWall& s, const Vec3& axis_point) { return (s.point - axis_point).norm(); }
+double reach_of(const PlaneWall& s, const Vec3& axis_point) {
+  return (s.point - axis_point).norm();
+}
 
 }  // namespace
 
-Mat3 wall_rotation(const Wall& w) { return w.rotation; }
+Mat3 wall_rotation(const Wall& w) {
+  return w.rotation;
+}
 
 void set_wall_angle(Wall& w, double angle) {
   w.angle = angle;
@@ -114,7 +118,9 @@ void set_wall_angle(Wall& w, double angle) {
                             : Mat3(Eigen::AngleAxisd(angle, w.motion.axis.normalized()).toRotationMatrix());
 }
 
-Vec3 wall_axis_point(const Wall& w) { return w.motion.axis_point + w.offset; }
+Vec3 wall_axis_point(const Wall& w) {
+  return w.motion.axis_point + w.offset;
+}
 
 Vec3 wall_velocity_at(const Wall& w, const Vec3& x) {
   Vec3 v = w.motion.velocity;

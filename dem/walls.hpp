@@ -64,18 +64,18 @@ struct Wall {
   std::string name;
   WallShape shape;
   WallMotion motion;
-  Vec3 offset{0, 0, 0};        // accumulated translation [m]
-  double angle = 0.0;          // accumulated rotation about motion.axis [rad]
+  Vec3 offset{0, 0, 0};              // accumulated translation [m]
+  double angle = 0.0;                // accumulated rotation about motion.axis [rad]
   Mat3 rotation = Mat3::Identity();  // Q(angle), kept in step with `angle` by advance_wall/set_wall_angle
-  Vec3 force{0, 0, 0};         // force exerted by the balls on the wall, last step [N]
-  Vec3 torque{0, 0, 0};        // their torque about the current axis point, last step [N m]
-  int contacts = 0;            // active ball contacts, last step
+  Vec3 force{0, 0, 0};               // force exerted by the balls on the wall, last step [N]
+  Vec3 torque{0, 0, 0};              // their torque about the current axis point, last step [N m]
+  int contacts = 0;                  // active ball contacts, last step
 };
 
 struct WallContact {
-  Vec3 n;         // unit normal, from the wall to the ball
-  double delta;   // overlap [m]
-  Vec3 point;     // contact point on the wall surface [m]
+  Vec3 n;        // unit normal, from the wall to the ball
+  double delta;  // overlap [m]
+  Vec3 point;    // contact point on the wall surface [m]
 };
 
 // Current rotation of a wall and the current position of its axis point.

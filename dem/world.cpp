@@ -36,11 +36,14 @@ struct Keyed {
 };
 
 const ContactHistory* find_history(const std::vector<Keyed>& v, std::uint64_t key) {
-  auto it = std::lower_bound(v.begin(), v.end(), key, [](const Keyed& k, std::uint64_t x) { return k.key < x; });
+  auto it =
+      std::lower_bound(v.begin(), v.end(), key, [](const Keyed& k, std::uint64_t x) { return k.key < x; });
   return (it != v.end() && it->key == key) ? &it->h : nullptr;
 }
 
-bool finite(const Vec3& a) { return std::isfinite(a.x()) && std::isfinite(a.y()) && std::isfinite(a.z()); }
+bool finite(const Vec3& a) {
+  return std::isfinite(a.x()) && std::isfinite(a.y()) && std::isfinite(a.z());
+}
 
 double max_wall_displacement(const World& w) {
   const auto& nb = w.nb;
@@ -84,7 +87,9 @@ double World::set_auto_timestep(double safety) {
   return dt;
 }
 
-void invalidate_neighbours(World& w) { w.nb.valid = false; }
+void invalidate_neighbours(World& w) {
+  w.nb.valid = false;
+}
 
 void rebuild_neighbours(World& w) {
   Particles& P = w.particles;

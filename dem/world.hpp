@@ -28,7 +28,7 @@ namespace dem {
 
 enum class Stage { neighbours, contact_forces, walls, gather_integrate, move_walls, count };
 inline constexpr std::array<const char*, 5> kStageNames{"neighbours", "contact_forces", "walls",
-                                                         "gather_integrate", "move_walls"};
+                                                        "gather_integrate", "move_walls"};
 
 struct Profile {
   std::array<double, static_cast<int>(Stage::count)> seconds{};  // wall-clock time per stage
@@ -39,32 +39,32 @@ struct Profile {
 enum class StepStatus { ok, non_finite };
 
 struct NeighbourSettings {
-  double skin = 0.0;          // Verlet skin [m]; 0 = automatic (0.3 * smallest radius)
-  bool sort_particles = true; // re-sort particles by cell at every rebuild (cache locality)
+  double skin = 0.0;           // Verlet skin [m]; 0 = automatic (0.3 * smallest radius)
+  bool sort_particles = true;  // re-sort particles by cell at every rebuild (cache locality)
 };
 
 // Verlet lists and contact histories. Indexed by particle slot; rebuilt by rebuild_neighbours().
 struct NeighbourData {
   // ball-ball pairs, half list: row i holds the pairs (i, j) with j > i.
-  std::vector<Index> row_start;    // (n + 1)
-  std::vector<Index> pair_j;       // (P)
-  std::vector<Index> col_start;    // (n + 1) transpose: pairs where the particle is j, ordered by i
-  std::vector<Index> col_pair;     // (P)
+  std::vector<Index> row_start;           // (n + 1)
+  std::vector<Index> pair_j;              // (P)
+  std::vector<Index> col_start;           // (n + 1) transpose: pairs where the particle is j, ordered by i
+  std::vector<Index> col_pair;            // (P)
   std::vector<ContactHistory> pair_hist;  // (P)
   std::vector<std::uint8_t> pair_active;  // (P) in contact this step
-  std::vector<Vec3> pair_force;    // (P) force on i this step [N]
-  std::vector<Vec3> pair_torque_i; // (P)
-  std::vector<Vec3> pair_torque_j; // (P)
+  std::vector<Vec3> pair_force;           // (P) force on i this step [N]
+  std::vector<Vec3> pair_torque_i;        // (P)
+  std::vector<Vec3> pair_torque_j;        // (P)
   // ball-wall candidates, per particle
-  std::vector<Index> wall_start;   // (n + 1)
-  std::vector<Index> wall_id;      // (Q)
+  std::vector<Index> wall_start;          // (n + 1)
+  std::vector<Index> wall_id;             // (Q)
   std::vector<ContactHistory> wall_hist;  // (Q)
   std::vector<std::uint8_t> wall_active;  // (Q)
-  std::vector<Vec3> wall_force;    // (Q) force on the ball [N]
-  std::vector<Vec3> wall_point;    // (Q) contact point [m]
-  std::vector<Vec3> wall_torque;   // (Q) torque on the ball [N m]
+  std::vector<Vec3> wall_force;           // (Q) force on the ball [N]
+  std::vector<Vec3> wall_point;           // (Q) contact point [m]
+  std::vector<Vec3> wall_torque;          // (Q) torque on the ball [N m]
   // rebuild bookkeeping
-  std::vector<Vec3> x_ref;         // positions at the last rebuild
+  std::vector<Vec3> x_ref;  // positions at the last rebuild
   std::vector<Vec3> wall_offset_ref;
   std::vector<double> wall_angle_ref;
   double skin = 0.0;
@@ -75,9 +75,9 @@ struct World {
   Particles particles;
   std::vector<Wall> walls;
   ContactModel model;
-  Vec3 gravity{0, 0, 0};      // [m/s²], may be switched during a run
-  double dt = 0.0;            // [s]
-  double time = 0.0;          // [s]
+  Vec3 gravity{0, 0, 0};  // [m/s²], may be switched during a run
+  double dt = 0.0;        // [s]
+  double time = 0.0;      // [s]
   std::int64_t step_count = 0;
   NeighbourSettings neighbour;
   NeighbourData nb;

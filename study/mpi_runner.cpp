@@ -24,7 +24,9 @@ namespace study {
 namespace rs = dem::ringshear;
 namespace fs = std::filesystem;
 
-bool mpi_available() { return true; }
+bool mpi_available() {
+  return true;
+}
 
 namespace {
 constexpr int kTagToMaster = 1, kTagToWorker = 2;

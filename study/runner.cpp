@@ -58,7 +58,9 @@ std::pair<std::vector<std::string>, std::vector<std::string>> read_row_csv(const
   return {split(head), split(row)};
 }
 
-std::string case_dir(const std::string& study_dir, const Case& c) { return study_dir + "/" + c.id; }
+std::string case_dir(const std::string& study_dir, const Case& c) {
+  return study_dir + "/" + c.id;
+}
 
 bool is_done(const std::string& study_dir, const Case& c) {
   const std::string d = case_dir(study_dir, c);
@@ -87,7 +89,8 @@ void write_study_meta(const Plan& plan, const std::string& study_dir) {
   std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
   const std::string meta = "key,value\nname," + plan.name + "\nsweep_file," + csv_cell(plan.sweep_file) +
                            "\nbase_file," + csv_cell(plan.base_file) + "\ncommit," + RINGSHEAR_GIT_COMMIT +
-                           "\ncreated," + when + "\ncases," + std::to_string(plan.cases.size()) + "\naxes," + axes + "\n";
+                           "\ncreated," + when + "\ncases," + std::to_string(plan.cases.size()) + "\naxes," +
+                           axes + "\n";
   dem::write_file_atomic(study_dir + "/study.csv", meta);
 }
 
@@ -144,13 +147,14 @@ std::string build_summary(const Plan& plan, const std::string& study_dir) {
     for (const auto& m : metrics) o += "," + mv[m];
     double wall = 0.0;
     try {
-      wall = std::stod(kv["prep_wall_s"]) * (kv["prep_from_cache"] == "0" ? 1.0 : 0.0) + std::stod(kv["shear_wall_s"]);
+      wall = std::stod(kv["prep_wall_s"]) * (kv["prep_from_cache"] == "0" ? 1.0 : 0.0) +
+             std::stod(kv["shear_wall_s"]);
     } catch (...) {
     }
     char wb[32];
     std::snprintf(wb, sizeof wb, "%.1f", wall);
-    o += "," + c.config_hash + "," + c.specimen_key + "," + std::to_string(c.config.seed) + "," + kv["dt_s"] + "," +
-         kv["commit"] + "," + wb + "," + kv["threads"] + "\n";
+    o += "," + c.config_hash + "," + c.specimen_key + "," + std::to_string(c.config.seed) + "," + kv["dt_s"] +
+         "," + kv["commit"] + "," + wb + "," + kv["threads"] + "\n";
   }
   return o;
 }
@@ -207,11 +211,13 @@ StudyOutcome run_study(const Plan& plan, const RunOptions& opt) {
     for (double x : frac) done += x;
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double rate = (done - done_at_start) / std::max(el, 1e-9);
-    std::string s = "study " + plan.name + ": " + std::to_string(static_cast<int>(done * 100.0 / out.cases)) + " %";
+    std::string s =
+        "study " + plan.name + ": " + std::to_string(static_cast<int>(done * 100.0 / out.cases)) + " %";
     for (int k = 0; k < out.cases; ++k)
       if (frac[k] > 0.0 && frac[k] < 1.0) {
         char b[64];
-        std::snprintf(b, sizeof b, " | %d/%d %s %.0f %%", k + 1, out.cases, plan.cases[k].id.c_str(), frac[k] * 100);
+        std::snprintf(b, sizeof b, " | %d/%d %s %.0f %%", k + 1, out.cases, plan.cases[k].id.c_str(),
+                      frac[k] * 100);
         s += b;
       }
     if (rate > 0) s += " | ETA " + fmt_time((out.cases - done) / rate);

@@ -18,9 +18,9 @@ namespace study {
 
 struct RunOptions {
   std::string out_root = "runs";
-  std::string cache_dir;     // prepared specimens; default <out_root>/specimens
-  int jobs = 0;              // cases at a time (0: automatic)
-  int threads = 0;           // OpenMP threads per case (0: automatic)
+  std::string cache_dir;  // prepared specimens; default <out_root>/specimens
+  int jobs = 0;           // cases at a time (0: automatic)
+  int threads = 0;        // OpenMP threads per case (0: automatic)
   bool quiet = false;
   std::function<void(const std::string&)> log;     // complete lines
   std::function<void(const std::string&)> status;  // transient status line

@@ -65,7 +65,8 @@ int main(int argc, char** argv) {
   bool dry = false, no_report = false;
   auto* run = app.add_subcommand("run", "run a case file or a sweep file");
   run->add_option("file", file, "case or sweep file (TOML)")->required()->check(CLI::ExistingFile);
-  run->add_option("--set", sets, "override a key in every case: --set loading.normal_stress_kPa=500 (repeatable)");
+  run->add_option("--set", sets,
+                  "override a key in every case: --set loading.normal_stress_kPa=500 (repeatable)");
   run->add_option("--out", ro.out_root, "output root (default runs): results in OUT/<study>/<case-id>/");
   run->add_option("--cache", ro.cache_dir, "prepared-specimen cache (default OUT/specimens)");
   run->add_option("--jobs", ro.jobs, "cases at a time (default: fill the cores)");
@@ -77,19 +78,24 @@ int main(int argc, char** argv) {
 
   std::string study_dir;
   auto* rep = app.add_subcommand("report", "rebuild a study's report from its results alone");
-  rep->add_option("dir", study_dir, "study directory, e.g. runs/quick")->required()->check(CLI::ExistingDirectory);
+  rep->add_option("dir", study_dir, "study directory, e.g. runs/quick")
+      ->required()
+      ->check(CLI::ExistingDirectory);
   rep->add_option("--report-dir", report_dir, "where the report goes (default reports)");
 
   std::string show_file;
   std::vector<std::string> show_sets;
-  auto* show = app.add_subcommand("config", "print the resolved configuration of a case file (every key, defaults filled in)");
+  auto* show = app.add_subcommand(
+      "config", "print the resolved configuration of a case file (every key, defaults filled in)");
   show->add_option("file", show_file, "case file (TOML)")->required()->check(CLI::ExistingFile);
   show->add_option("--set", show_sets, "override a key (repeatable)");
   CLI11_PARSE(app, argc, argv);
 
   try {
     if (*show) {
-      std::fputs(dem::ringshear::to_toml(dem::ringshear::read_config(show_file, dem::ringshear::parse_overrides(show_sets))).c_str(),
+      std::fputs(dem::ringshear::to_toml(
+                     dem::ringshear::read_config(show_file, dem::ringshear::parse_overrides(show_sets)))
+                     .c_str(),
                  stdout);
       return 0;
     }
@@ -105,7 +111,8 @@ int main(int argc, char** argv) {
     if (mpi) MPI_Init(&argc, &argv);
 #else
     const bool mpi = false;
-    if (launched_by_mpirun()) std::fprintf(stderr, "warning: built without MPI; running everything in this process\n");
+    if (launched_by_mpirun())
+      std::fprintf(stderr, "warning: built without MPI; running everything in this process\n");
 #endif
     const bool tty = isatty(STDERR_FILENO);
     std::mutex out;
@@ -128,8 +135,8 @@ int main(int argc, char** argv) {
     if (mpi) MPI_Finalize();
 #endif
     if (rank != 0) return 0;
-    std::printf("study %s: %d case(s): %d complete (%d cached), %d failed; table %s\n", plan.name.c_str(), o.cases,
-                o.complete, o.cached, o.failed, o.summary_csv.c_str());
+    std::printf("study %s: %d case(s): %d complete (%d cached), %d failed; table %s\n", plan.name.c_str(),
+                o.cases, o.complete, o.cached, o.failed, o.summary_csv.c_str());
     const bool is_sweep = plan.sweep_file != plan.base_file;
     if (is_sweep && !no_report) report(o.study_dir, report_dir);
     return o.failed > 0 ? 1 : 0;

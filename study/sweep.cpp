@@ -94,7 +94,9 @@ Plan make_plan(const std::string& path, const Overrides& cli) {
     plan.name = dem::ringshear::read_config(path, cli).name;
   } else {
     const toml::table* st = sweep_node->as_table();
-    if (!st) throw InputError(path, static_cast<int>(sweep_node->source().begin.line), "sweep", "expected a table [sweep]");
+    if (!st)
+      throw InputError(path, static_cast<int>(sweep_node->source().begin.line), "sweep",
+                       "expected a table [sweep]");
     // every other top-level table of a sweep file would be ignored: refuse it
     for (const auto& [k, v] : root)
       if (k.str() != "sweep")
@@ -103,7 +105,8 @@ Plan make_plan(const std::string& path, const Overrides& cli) {
     dem::input::TableReader sr(*st, path, "sweep");
     plan.name = sr.string("name", plan.name);
     const std::string base = sr.string("base", "");
-    sr.require(!base.empty(), "base", "missing: the case file the sweep starts from, e.g. base = \"paper.toml\"");
+    sr.require(!base.empty(), "base",
+               "missing: the case file the sweep starts from, e.g. base = \"paper.toml\"");
     plan.base_file = (fs::path(path).parent_path() / base).lexically_normal().string();
     sr.require(fs::exists(plan.base_file), "base", "no such file: " + plan.base_file);
     mode = sr.string("mode", "grid");
@@ -113,7 +116,9 @@ Plan make_plan(const std::string& path, const Overrides& cli) {
     auto check_key = [&](const std::string& k, int line) {
       if (std::find(keys.begin(), keys.end(), k) != keys.end()) return;
       const std::string hint = dem::input::closest_key(k, keys);
-      throw InputError(path, line, k, "not a config key" + (hint.empty() ? std::string() : "; did you mean '" + hint + "'?"));
+      throw InputError(
+          path, line, k,
+          "not a config key" + (hint.empty() ? std::string() : "; did you mean '" + hint + "'?"));
     };
     auto read_set = [&](const toml::table& t) {
       Overrides o;
@@ -165,9 +170,10 @@ Plan make_plan(const std::string& path, const Overrides& cli) {
     if (mode == "zip")
       for (const AxisSpec& a : axes)
         if (a.values.size() != axes.front().values.size())
-          throw InputError(path, a.line, a.key, "zip mode needs axes of equal length (" +
-                                                    std::to_string(axes.front().values.size()) + " vs " +
-                                                    std::to_string(a.values.size()) + ")");
+          throw InputError(path, a.line, a.key,
+                           "zip mode needs axes of equal length (" +
+                               std::to_string(axes.front().values.size()) + " vs " +
+                               std::to_string(a.values.size()) + ")");
   }
   for (const AxisSpec& a : axes) plan.axes.push_back(a.key);
   if (replicates > 1) plan.axes.push_back("case.seed");
@@ -176,7 +182,8 @@ Plan make_plan(const std::string& path, const Overrides& cli) {
   std::vector<std::vector<std::size_t>> combos;
   if (!axes.empty()) {
     if (mode == "zip") {
-      for (std::size_t i = 0; i < axes.front().values.size(); ++i) combos.push_back(std::vector<std::size_t>(axes.size(), i));
+      for (std::size_t i = 0; i < axes.front().values.size(); ++i)
+        combos.push_back(std::vector<std::size_t>(axes.size(), i));
     } else {
       combos.push_back({});
       for (const AxisSpec& a : axes) {
@@ -225,7 +232,8 @@ Plan make_plan(const std::string& path, const Overrides& cli) {
       Case c;
       c.overrides = r.o;
       c.axis_values = r.values;
-      c.config = dem::ringshear::read_config(plan.base_file, c.overrides);  // validates (throws with location)
+      c.config =
+          dem::ringshear::read_config(plan.base_file, c.overrides);  // validates (throws with location)
       if (replicates > 1) {
         const std::int64_t seed = c.config.seed + rep;
         c.overrides.push_back({"case.seed", std::to_string(seed), path, 0});
@@ -268,7 +276,8 @@ std::string describe(const Plan& p) {
     << " distinct specimen(s); base " << p.base_file << "\n";
   for (std::size_t k = 0; k < p.cases.size(); ++k) {
     const Case& c = p.cases[k];
-    o << "  " << (k + 1) << ". " << c.id << "  [config " << c.config_hash << ", specimen " << c.specimen_key << "]";
+    o << "  " << (k + 1) << ". " << c.id << "  [config " << c.config_hash << ", specimen " << c.specimen_key
+      << "]";
     for (const auto& [key, v] : c.axis_values) o << "  " << key << "=" << plain(v);
     o << "\n";
   }

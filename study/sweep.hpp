@@ -3,8 +3,8 @@
 //   [sweep]
 //   name = "rate_sweep"               # study name (default: the file's stem)
 //   base = "paper.toml"               # the case file every case starts from (relative to this file)
-//   mode = "grid"                     # "grid": every combination of the axes; "zip": the i-th values together
-//   replicates = 1                    # > 1: each case again with case.seed = base seed + k
+//   mode = "grid"                     # "grid": every combination of the axes; "zip": the i-th values
+//   together replicates = 1                    # > 1: each case again with case.seed = base seed + k
 //   [sweep.set]                       # values applied to every case
 //   "output.sample_strain" = 0.002
 //   [sweep.axes]                      # full config key = list of values
@@ -30,7 +30,7 @@ struct Case {
   std::string id;                       // paper nomenclature (LR-200-RF) or built from the axis values
   dem::ringshear::Overrides overrides;  // sweep.set, then the axis values, then the command line
   std::vector<std::pair<std::string, std::string>> axis_values;  // key -> value text, for the summary
-  dem::ringshear::RingShearConfig config;  // resolved
+  dem::ringshear::RingShearConfig config;                        // resolved
   std::string config_hash;
   std::string specimen_key;
 };
@@ -39,7 +39,7 @@ struct Plan {
   std::string name;
   std::string sweep_file;
   std::string base_file;
-  std::vector<std::string> axes;        // axis keys in order (plus "case.seed" with replicates)
+  std::vector<std::string> axes;  // axis keys in order (plus "case.seed" with replicates)
   std::vector<Case> cases;
 };
 

@@ -5,7 +5,9 @@
 
 namespace dem::ringshear {
 
-double flange_angle(int k, int n) { return 2.0 * kPi * k / n; }
+double flange_angle(int k, int n) {
+  return 2.0 * kPi * k / n;
+}
 
 namespace {
 Wall flange(const CellConfig& c, int k, double z_center, const std::string& name) {
@@ -70,7 +72,9 @@ std::vector<Index> Cell::top_group() const {
   return g;
 }
 
-double Cell::top_z(const World& w) const { return top_z0 + w.walls[top].offset.z(); }
+double Cell::top_z(const World& w) const {
+  return top_z0 + w.walls[top].offset.z();
+}
 
 double Cell::sigma_top(const World& w) const {
   double fz = 0.0;
@@ -112,6 +116,8 @@ void Cell::set_bottom_omega(World& w, double omega) const {
   }
 }
 
-double Cell::bottom_angle(const World& w) const { return w.walls[bottom].angle; }
+double Cell::bottom_angle(const World& w) const {
+  return w.walls[bottom].angle;
+}
 
 }  // namespace dem::ringshear

@@ -25,15 +25,15 @@ struct Cell {
   std::vector<Index> bottom_group() const;
   std::vector<Index> top_group() const;
 
-  double top_z(const World& w) const;               // current height of the top plate [m]
-  double sigma_top(const World& w) const;           // vertical force on the top group / area [Pa], compression > 0
+  double top_z(const World& w) const;      // current height of the top plate [m]
+  double sigma_top(const World& w) const;  // vertical force on the top group / area [Pa], compression > 0
   int top_contacts(const World& w) const;
-  double torque_bottom(const World& w) const;       // z torque exerted by the balls on the bottom group [N m]
-  double torque_top(const World& w) const;          // same on the top group
-  double flange_volume(double gap) const;           // volume of both flange sets inside a platen gap [m³]
+  double torque_bottom(const World& w) const;  // z torque exerted by the balls on the bottom group [N m]
+  double torque_top(const World& w) const;     // same on the top group
+  double flange_volume(double gap) const;      // volume of both flange sets inside a platen gap [m³]
   void set_top_velocity(World& w, double vz) const;
   void set_bottom_omega(World& w, double omega) const;
-  double bottom_angle(const World& w) const;        // accumulated rotation [rad]
+  double bottom_angle(const World& w) const;  // accumulated rotation [rad]
 };
 
 // Adds the cell's walls to the world. The top platen starts with its plate at top_z; the cylinders

@@ -12,11 +12,11 @@
 namespace dem::ringshear {
 
 struct CellConfig {
-  double outer_radius = 0.075;      // [m] (paper: outer diameter 150 mm)
-  double inner_radius = 0.025;      // [m] (paper: inner diameter 50 mm)
-  double height = 0.025;            // [m] nominal cell height
-  int flanges = 18;                 // radial flanges per platen
-  double flange_height = 0.004;     // [m]
+  double outer_radius = 0.075;   // [m] (paper: outer diameter 150 mm)
+  double inner_radius = 0.025;   // [m] (paper: inner diameter 50 mm)
+  double height = 0.025;         // [m] nominal cell height
+  int flanges = 18;              // radial flanges per platen
+  double flange_height = 0.004;  // [m]
   // Not in the paper. 2 mm: thin against the 3 mm balls (a ball cannot sit on a flange's top face in
   // a stable way) yet thick enough that the wall-contact overlap never reaches through it.
   double flange_thickness = 0.002;  // [m]
@@ -24,16 +24,16 @@ struct CellConfig {
 
 struct SpecimenConfig {
   std::int64_t particles = 12880;
-  double diameter = 0.003;          // [m]
-  double radius_spread = 0.0;       // radii uniform in R (1 +- spread); paper: monodisperse
-  double density = 2600.0;          // [kg/m³]
+  double diameter = 0.003;             // [m]
+  double radius_spread = 0.0;          // radii uniform in R (1 +- spread); paper: monodisperse
+  double density = 2600.0;             // [kg/m³]
   double cloud_solid_fraction = 0.25;  // of the initial random cloud (sets the cloud height)
 };
 
 enum class StiffnessInput { explicit_values, deformability };
 
 struct ContactConfig {
-  LinearParams ball_ball{6.3e4, 6.0e4, 0.6, 0.35, 0.7, 0.7};  // Table 1
+  LinearParams ball_ball{6.3e4, 6.0e4, 0.6, 0.35, 0.7, 0.7};   // Table 1
   LinearParams ball_wall{6.42e5, 4.23e5, 0.0, 0.0, 0.0, 0.0};  // Table 1
   RollingModel rolling = RollingModel::rrlinear;
   DashpotMode dashpot_mode = DashpotMode::full;
@@ -63,34 +63,35 @@ struct PreparationConfig {
 };
 
 struct ServoSettings {
-  double gain_factor = 0.5;   // alpha in G = alpha A / (k_n,wall N_c dt)
-  double max_speed = 0.05;    // [m/s]
+  double gain_factor = 0.5;  // alpha in G = alpha A / (k_n,wall N_c dt)
+  double max_speed = 0.05;   // [m/s]
 };
 
 struct LoadingConfig {
-  double normal_stress = 200e3;        // [Pa]
-  double shear_rate = 5.28;            // [deg/s] bottom platen rotation rate (kept in deg/s: paper unit)
-  double shear_strain_max = 0.2;       // gamma at which the shear ends
-  double local_damping = 0.0;          // during shear (default off)
+  double normal_stress = 200e3;   // [Pa]
+  double shear_rate = 5.28;       // [deg/s] bottom platen rotation rate (kept in deg/s: paper unit)
+  double shear_strain_max = 0.2;  // gamma at which the shear ends
+  double local_damping = 0.0;     // during shear (default off)
 };
 
 struct OutputConfig {
-  double sample_strain = 0.001;        // delta gamma between time-series rows
-  double residual_window = 0.05;       // residual = mean over the last stretch of gamma this long
+  double sample_strain = 0.001;   // delta gamma between time-series rows
+  double residual_window = 0.05;  // residual = mean over the last stretch of gamma this long
   std::vector<double> profile_strains{0.01, 0.05, 0.1, 0.2};
-  int profile_bins = 12;               // velocity profile bins over the height
-  int rve_count = 8;                   // measurement spheres around the ring at mid-height
-  double rve_radius = 0.006;           // [m]
-  double vtk_strain = 0.0;             // delta gamma between VTK snapshots, 0 = none
-  double checkpoint_strain = 0.005;    // delta gamma between shear checkpoints
-  double progress_seconds = 2.0;       // wall-clock time between progress lines
+  int profile_bins = 12;             // velocity profile bins over the height
+  int rve_count = 8;                 // measurement spheres around the ring at mid-height
+  double rve_radius = 0.006;         // [m]
+  double vtk_strain = 0.0;           // delta gamma between VTK snapshots, 0 = none
+  double checkpoint_strain = 0.005;  // delta gamma between shear checkpoints
+  double progress_seconds = 2.0;     // wall-clock time between progress lines
 };
 
 struct NumericsConfig {
-  double timestep_safety = 0.2;        // dt = safety sqrt(m_min / k_max)
-  double dt = 0.0;                     // explicit timestep [s], 0 = automatic
-  double skin_factor = 0.3;            // Verlet skin / radius
-  double max_overlap_ratio = 0.5;      // guard: stop if an overlap exceeds this fraction of a radius (Table 1 b-b stiffness gives ~2 % mean, ~15 % peak at 200 kPa)
+  double timestep_safety = 0.2;    // dt = safety sqrt(m_min / k_max)
+  double dt = 0.0;                 // explicit timestep [s], 0 = automatic
+  double skin_factor = 0.3;        // Verlet skin / radius
+  double max_overlap_ratio = 0.5;  // guard: stop if an overlap exceeds this fraction of a radius (Table 1 b-b
+                                   // stiffness gives ~2 % mean, ~15 % peak at 200 kPa)
 };
 
 struct RingShearConfig {
@@ -106,9 +107,9 @@ struct RingShearConfig {
   NumericsConfig numerics;
 
   // Derived quantities used everywhere.
-  double annulus_area() const;      // pi (R2² - R1²)
-  double mean_radius() const;       // (R1 + R2)/2: R_m of gamma = theta R_m / h0
-  double omega() const;             // [rad/s]
+  double annulus_area() const;                                // pi (R2² - R1²)
+  double mean_radius() const;                                 // (R1 + R2)/2: R_m of gamma = theta R_m / h0
+  double omega() const;                                       // [rad/s]
   ContactModel contact_model(bool rolling_resistance) const;  // resolved stiffnesses; mu_r zeroed if false
 };
 

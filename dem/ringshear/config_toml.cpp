@@ -38,19 +38,20 @@ struct Range {
     if (hi < 1e299) s += (s.empty() ? "" : " and ") + std::string(hi_open ? "< " : "<= ") + num(hi);
     return s;
   }
-  bool ok(double v) const {
-    return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
-  }
+  bool ok(double v) const { return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi); }
 };
 const Range kPositive{0.0, 1e300, true, false};
 const Range kNonNegative{0.0, 1e300, false, false};
 const Range kFraction{0.0, 1.0, false, true};  // [0, 1)
-Range between(double lo, double hi) { return Range{lo, hi, false, false}; }
+Range between(double lo, double hi) {
+  return Range{lo, hi, false, false};
+}
 
 template <class E>
 using Names = std::vector<std::pair<std::string, E>>;
-const Names<RollingModel> kRolling{
-    {"none", RollingModel::none}, {"rrlinear", RollingModel::rrlinear}, {"constant_torque", RollingModel::constant_torque}};
+const Names<RollingModel> kRolling{{"none", RollingModel::none},
+                                   {"rrlinear", RollingModel::rrlinear},
+                                   {"constant_torque", RollingModel::constant_torque}};
 const Names<DashpotMode> kDashpot{{"full", DashpotMode::full},
                                   {"no_tension", DashpotMode::no_tension},
                                   {"slip", DashpotMode::slip},
@@ -324,7 +325,8 @@ void apply_override(toml::table& root, const Override& o) {
     try {
       parsed = toml::parse(parts.back() + " = \"" + value + "\"", std::string_view("--set " + key));
     } catch (const toml::parse_error& e) {
-      throw InputError(o.origin, o.line, key, "cannot parse value '" + value + "': " + std::string(e.description()));
+      throw InputError(o.origin, o.line, key,
+                       "cannot parse value '" + value + "': " + std::string(e.description()));
     }
   }
   t->insert_or_assign(parts.back(), *parsed.get(parts.back()));
@@ -337,7 +339,8 @@ Overrides parse_overrides(const std::vector<std::string>& set_args) {
   for (const auto& a : set_args) {
     const auto eq = a.find('=');
     if (eq == std::string::npos || eq == 0)
-      throw InputError("command line --set", 0, a, "expected key=value, e.g. --set loading.normal_stress_kPa=500");
+      throw InputError("command line --set", 0, a,
+                       "expected key=value, e.g. --set loading.normal_stress_kPa=500");
     o.push_back({a.substr(0, eq), a.substr(eq + 1)});
   }
   return o;
@@ -368,7 +371,8 @@ RingShearConfig read_config(const std::string& path, const Overrides& overrides)
   } catch (const InputError& e) {
     // a bad value given with --set: say so instead of pointing into the file
     for (auto it = overrides.rbegin(); it != overrides.rend(); ++it)  // the last one given wins
-      if (it->key == e.key) throw InputError(it->origin, it->line, it->key, e.reason + " (given as " + it->value + ")");
+      if (it->key == e.key)
+        throw InputError(it->origin, it->line, it->key, e.reason + " (given as " + it->value + ")");
     throw;
   }
   for (auto& [name, t] : r.tables)
@@ -397,33 +401,34 @@ std::string to_toml(const RingShearConfig& c) {
 std::string config_hash(const RingShearConfig& c) {
   // the name and the output cadence of progress lines do not change results
   return hex_hash(kPreparationVersion + filtered_toml(c, [](const std::string& s, const std::string& k) {
-    return !(s == "case" && k == "name") && !(s == "output" && k == "progress_seconds");
-  }));
+                    return !(s == "case" && k == "name") && !(s == "output" && k == "progress_seconds");
+                  }));
 }
 
 std::string deposit_key(const RingShearConfig& c) {
   return hex_hash(kPreparationVersion + filtered_toml(c, [](const std::string& s, const std::string& k) {
-    if (s == "case") return k == "seed";
-    if (s == "numerics") return k != "max_overlap_ratio";  // a guard of the shear phase only
-    if (s == "cell" || s == "specimen") return true;
-    if (s == "contact") return k != "rolling_model";
-    if (s == "contact.ball_ball" || s == "contact.ball_wall") return k != "mu_r";
-    if (s == "preparation")
-      return k == "deposit_local_damping" || k == "deposit_ratio" || k == "deposit_max_time_s";
-    return false;
-  }));
+                    if (s == "case") return k == "seed";
+                    if (s == "numerics") return k != "max_overlap_ratio";  // a guard of the shear phase only
+                    if (s == "cell" || s == "specimen") return true;
+                    if (s == "contact") return k != "rolling_model";
+                    if (s == "contact.ball_ball" || s == "contact.ball_wall") return k != "mu_r";
+                    if (s == "preparation")
+                      return k == "deposit_local_damping" || k == "deposit_ratio" ||
+                             k == "deposit_max_time_s";
+                    return false;
+                  }));
 }
 
 std::string specimen_key(const RingShearConfig& c) {
   return hex_hash(kPreparationVersion + filtered_toml(c, [](const std::string& s, const std::string& k) {
-    if (s == "case") return k == "seed";
-    if (s == "numerics") return k != "max_overlap_ratio";
-    if (s == "cell" || s == "specimen" || s == "contact" || s == "contact.ball_ball" || s == "contact.ball_wall" ||
-        s == "preparation" || s == "servo")
-      return true;
-    if (s == "loading") return k == "normal_stress_kPa";
-    return false;
-  }));
+                    if (s == "case") return k == "seed";
+                    if (s == "numerics") return k != "max_overlap_ratio";
+                    if (s == "cell" || s == "specimen" || s == "contact" || s == "contact.ball_ball" ||
+                        s == "contact.ball_wall" || s == "preparation" || s == "servo")
+                      return true;
+                    if (s == "loading") return k == "normal_stress_kPa";
+                    return false;
+                  }));
 }
 
 std::string physical_check(const RingShearConfig& c, std::string& key) {
@@ -458,14 +463,16 @@ std::string physical_check(const RingShearConfig& c, std::string& key) {
   if (c.output.rve_count > 0 && 2.0 * c.output.rve_radius > gap)
     return fail("output.rve_radius_mm", "measurement spheres wider than the annulus gap");
   if (c.numerics.dt > 0.0) {
-    const double m = c.specimen.density * 4.0 / 3.0 * kPi * std::pow(rm * (1.0 - c.specimen.radius_spread), 3);
+    const double m =
+        c.specimen.density * 4.0 / 3.0 * kPi * std::pow(rm * (1.0 - c.specimen.radius_spread), 3);
     // a quarter of the undamped single-contact limit 2 sqrt(m/k), or the dashpot limit
     const double limit = stable_timestep(m, c.contact_model(true), 0.5);
     if (c.numerics.dt > limit) {
       char msg[200];
-      std::snprintf(msg, sizeof msg,
-                    "timestep %.4g s is above the stability limit %.4g s; omit dt_s for the automatic timestep",
-                    c.numerics.dt, limit);
+      std::snprintf(
+          msg, sizeof msg,
+          "timestep %.4g s is above the stability limit %.4g s; omit dt_s for the automatic timestep",
+          c.numerics.dt, limit);
       return fail("numerics.dt_s", msg);
     }
   }
@@ -481,8 +488,12 @@ std::string physical_check(const RingShearConfig& c, std::string& key) {
 double RingShearConfig::annulus_area() const {
   return kPi * (cell.outer_radius * cell.outer_radius - cell.inner_radius * cell.inner_radius);
 }
-double RingShearConfig::mean_radius() const { return 0.5 * (cell.outer_radius + cell.inner_radius); }
-double RingShearConfig::omega() const { return loading.shear_rate * kPi / 180.0; }
+double RingShearConfig::mean_radius() const {
+  return 0.5 * (cell.outer_radius + cell.inner_radius);
+}
+double RingShearConfig::omega() const {
+  return loading.shear_rate * kPi / 180.0;
+}
 
 ContactModel RingShearConfig::contact_model(bool rolling_resistance) const {
   ContactModel m;

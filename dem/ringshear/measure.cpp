@@ -12,11 +12,27 @@ namespace dem::ringshear {
 static_assert(sizeof(Sample) == 21 * sizeof(double));
 
 const std::vector<std::string>& sample_columns() {
-  static const std::vector<std::string> c{
-      "time_s",        "theta_deg",   "shear_strain",     "vol_strain",    "height_mm",      "sigma_n_kPa",
-      "tau_bottom_kPa", "tau_top_kPa", "q_kPa",            "p_kPa",         "tau_thetaz_kPa", "porosity",
-      "porosity_rve",  "cn",          "cn_rve",           "cn_mech",       "kinetic_energy_J", "unbalanced_ratio",
-      "inertial_number", "servo_error_kPa", "tau_over_sigma"};
+  static const std::vector<std::string> c{"time_s",
+                                          "theta_deg",
+                                          "shear_strain",
+                                          "vol_strain",
+                                          "height_mm",
+                                          "sigma_n_kPa",
+                                          "tau_bottom_kPa",
+                                          "tau_top_kPa",
+                                          "q_kPa",
+                                          "p_kPa",
+                                          "tau_thetaz_kPa",
+                                          "porosity",
+                                          "porosity_rve",
+                                          "cn",
+                                          "cn_rve",
+                                          "cn_mech",
+                                          "kinetic_energy_J",
+                                          "unbalanced_ratio",
+                                          "inertial_number",
+                                          "servo_error_kPa",
+                                          "tau_over_sigma"};
   return c;
 }
 
@@ -143,8 +159,8 @@ std::vector<ProfileRow> velocity_profile(const World& w, const Cell& cell, doubl
   std::vector<ProfileRow> out;
   for (int b = 0; b < bins; ++b) {
     const double zc = (b + 0.5) * h / bins;
-    out.push_back({zc * 1e3, (b + 0.5) / bins, cnt[b] ? sum[b] / cnt[b] * 1e3 : 0.0, cnt[b] ? rel[b] / cnt[b] : 0.0,
-                   cnt[b]});
+    out.push_back({zc * 1e3, (b + 0.5) / bins, cnt[b] ? sum[b] / cnt[b] * 1e3 : 0.0,
+                   cnt[b] ? rel[b] / cnt[b] : 0.0, cnt[b]});
   }
   return out;
 }

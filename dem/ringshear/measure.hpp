@@ -30,9 +30,9 @@ std::vector<double> as_row(const Sample& s);
 Sample from_row(const std::vector<double>& row);
 
 struct ShearReference {
-  double h0 = 0.0;       // specimen height at the start of shear [m]
-  double theta0 = 0.0;   // bottom platen angle at the start of shear [rad]
-  double time0 = 0.0;    // [s]
+  double h0 = 0.0;      // specimen height at the start of shear [m]
+  double theta0 = 0.0;  // bottom platen angle at the start of shear [rad]
+  double time0 = 0.0;   // [s]
 };
 
 Sample take_sample(const World& w, const Cell& cell, const RingShearConfig& cfg, const ShearReference& ref,

@@ -133,8 +133,8 @@ bool escaped(const World& w, const Cell& cell, std::string& why) {
     const double r = P.radius[i];
     const double rho = std::hypot(P.x[i].x(), P.x[i].y());
     if (rho < cell.r_in - r || rho > cell.r_out + r || P.x[i].z() < -r || P.x[i].z() > top + r) {
-      why = "particle " + std::to_string(P.id[i]) + " left the cell at (" + num(P.x[i].x()) + ", " + num(P.x[i].y()) +
-            ", " + num(P.x[i].z()) + ") m";
+      why = "particle " + std::to_string(P.id[i]) + " left the cell at (" + num(P.x[i].x()) + ", " +
+            num(P.x[i].y()) + ", " + num(P.x[i].z()) + ") m";
       return true;
     }
   }
@@ -210,21 +210,20 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
   const std::string hash = config_hash(cfg);
   write_file_atomic(dir + "/config.toml", to_toml(cfg));
   auto write_status = [&](const std::string& status, const std::string& reason) {
-    std::string s = "key,value\nstatus," + status + "\nreason," + reason + "\ncase_id," + id +
-                    "\nconfig_hash," + hash + "\nspecimen_key," + specimen_key(cfg) + "\ndeposit_key," +
-                    deposit_key(cfg) + "\ncommit," + RINGSHEAR_GIT_COMMIT + "\nthreads," +
-                    std::to_string(omp_get_max_threads()) + "\ndt_s," + num(res.dt) + "\nparticles," +
-                    std::to_string(cfg.specimen.particles) + "\nprep_wall_s," + num(res.prep.wall_s) +
-                    "\nprep_steps," + std::to_string(res.prep.steps) + "\nprep_from_cache," +
-                    std::to_string(res.prep.from_cache) + "\nprep_height_mm," + num(res.prep.height_mm) +
-                    "\nprep_porosity_settled," + num(res.prep.porosity_settled) + "\nprep_porosity_nominal," +
-                    num(res.prep.porosity_nominal) + "\nprep_sigma_n_kPa," + num(res.prep.sigma_n_kPa) +
-                    "\nprep_unbalanced_ratio," + num(res.prep.unbalanced_ratio) + "\nshear_wall_s," +
-                    num(res.shear_wall_s) + "\nshear_steps," + std::to_string(res.shear_steps) +
-                    "\nus_per_particle_step," + num(res.us_per_particle_step) + "\nlocal_damping_deposit," +
-                    num(cfg.preparation.deposit_local_damping) + "\nlocal_damping_preparation," +
-                    num(cfg.preparation.local_damping) + "\nlocal_damping_shear," + num(cfg.loading.local_damping) +
-                    "\n";
+    std::string s =
+        "key,value\nstatus," + status + "\nreason," + reason + "\ncase_id," + id + "\nconfig_hash," + hash +
+        "\nspecimen_key," + specimen_key(cfg) + "\ndeposit_key," + deposit_key(cfg) + "\ncommit," +
+        RINGSHEAR_GIT_COMMIT + "\nthreads," + std::to_string(omp_get_max_threads()) + "\ndt_s," +
+        num(res.dt) + "\nparticles," + std::to_string(cfg.specimen.particles) + "\nprep_wall_s," +
+        num(res.prep.wall_s) + "\nprep_steps," + std::to_string(res.prep.steps) + "\nprep_from_cache," +
+        std::to_string(res.prep.from_cache) + "\nprep_height_mm," + num(res.prep.height_mm) +
+        "\nprep_porosity_settled," + num(res.prep.porosity_settled) + "\nprep_porosity_nominal," +
+        num(res.prep.porosity_nominal) + "\nprep_sigma_n_kPa," + num(res.prep.sigma_n_kPa) +
+        "\nprep_unbalanced_ratio," + num(res.prep.unbalanced_ratio) + "\nshear_wall_s," +
+        num(res.shear_wall_s) + "\nshear_steps," + std::to_string(res.shear_steps) +
+        "\nus_per_particle_step," + num(res.us_per_particle_step) + "\nlocal_damping_deposit," +
+        num(cfg.preparation.deposit_local_damping) + "\nlocal_damping_preparation," +
+        num(cfg.preparation.local_damping) + "\nlocal_damping_shear," + num(cfg.loading.local_damping) + "\n";
     write_file_atomic(dir + "/status.csv", s);
   };
   std::error_code ec;
@@ -252,8 +251,8 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
       cell = cell_for(w, cfg, st.h.top_z0);
       res.prep = st.h.prep;
       res.resumed = true;
-      log("resuming shear from " + ckpt + " at gamma = " +
-          num(st.series.empty() ? 0.0 : st.series.back().shear_strain));
+      log("resuming shear from " + ckpt +
+          " at gamma = " + num(st.series.empty() ? 0.0 : st.series.back().shear_strain));
     } else {
       PreparedSpecimen p = prepare_specimen(cfg, cache, hooks);
       w = std::move(p.world);
@@ -268,8 +267,8 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
       st.h.next_vtk = 0.0;
       w.model.local_damping = cfg.loading.local_damping;
       cell.set_bottom_omega(w, cfg.omega());
-      log("shear: omega = " + num(cfg.omega()) + " rad/s, h0 = " + num(st.h.ref.h0 * 1e3) + " mm, gamma_max = " +
-          num(cfg.loading.shear_strain_max));
+      log("shear: omega = " + num(cfg.omega()) + " rad/s, h0 = " + num(st.h.ref.h0 * 1e3) +
+          " mm, gamma_max = " + num(cfg.loading.shear_strain_max));
     }
   } catch (const std::exception& e) {
     res.status = "failed";
@@ -337,7 +336,8 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
       fail = "non-finite state at t = " + num(w.time) + " s";
       break;
     }
-    cell.set_top_velocity(w, servo_velocity(sc, st.h.servo, cell.sigma_top(w), target, cell.top_contacts(w), w.dt));
+    cell.set_top_velocity(
+        w, servo_velocity(sc, st.h.servo, cell.sigma_top(w), target, cell.top_contacts(w), w.dt));
     ++st.h.steps;
     ++this_run;
     const double now = omp_get_wtime();

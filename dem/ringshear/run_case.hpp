@@ -25,8 +25,8 @@ namespace dem::ringshear {
 
 struct CaseOptions {
   std::string out_root = "runs";
-  std::string cache_dir;          // prepared specimens; default <out_root>/specimens
-  std::string case_id;            // default: case_id(cfg)
+  std::string cache_dir;  // prepared specimens; default <out_root>/specimens
+  std::string case_id;    // default: case_id(cfg)
   Hooks hooks;
   // Testing aid: stop (as if killed) after this many shear steps of this process, leaving the
   // checkpoint and a "running" status. < 0: run to the end.
@@ -34,7 +34,7 @@ struct CaseOptions {
 };
 
 struct CaseResult {
-  std::string status;   // "complete", "failed", "stopped"
+  std::string status;  // "complete", "failed", "stopped"
   std::string reason;
   std::string case_dir;
   std::vector<Sample> series;

@@ -25,7 +25,9 @@ struct Blob {
   double top_z0;
   PrepReport report;
 };
-std::string to_blob(const Blob& b) { return std::string(reinterpret_cast<const char*>(&b), sizeof(Blob)); }
+std::string to_blob(const Blob& b) {
+  return std::string(reinterpret_cast<const char*>(&b), sizeof(Blob));
+}
 Blob from_blob(const std::string& s) {
   if (s.size() != sizeof(Blob)) throw DemError("specimen checkpoint: unexpected user data size");
   Blob b;
@@ -46,7 +48,8 @@ double make_cloud(World& w, const RingShearConfig& cfg) {
   const double r_max = r0 * (1.0 + sp.radius_spread);
   const double z_lo = cfg.cell.flange_height + r_max * 1.01;
   const double v_mean = 4.0 / 3.0 * kPi * r0 * r0 * r0 * (1.0 + sp.radius_spread * sp.radius_spread);
-  const double height = static_cast<double>(sp.particles) * v_mean / (cfg.annulus_area() * sp.cloud_solid_fraction);
+  const double height =
+      static_cast<double>(sp.particles) * v_mean / (cfg.annulus_area() * sp.cloud_solid_fraction);
   const double z_hi = z_lo + height + 2.0 * r_max;
   std::mt19937_64 rng(static_cast<std::uint64_t>(cfg.seed));
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -58,7 +61,9 @@ double make_cloud(World& w, const RingShearConfig& cfg) {
     const auto iz = static_cast<std::int64_t>(std::floor(x.z() / cell));
     return std::array<std::int64_t, 3>{ix, iy, iz};
   };
-  auto hash = [](std::int64_t a, std::int64_t b, std::int64_t c) { return (a * 73856093) ^ (b * 19349663) ^ (c * 83492791); };
+  auto hash = [](std::int64_t a, std::int64_t b, std::int64_t c) {
+    return (a * 73856093) ^ (b * 19349663) ^ (c * 83492791);
+  };
   std::unordered_map<std::int64_t, std::vector<Index>> grid;
   std::vector<Vec3> xs;
   std::vector<double> rs;
@@ -106,7 +111,8 @@ bool run_until(World& w, double t_max, std::int64_t chunk, Done&& done, Each&& e
   std::int64_t s0 = steps;
   while (w.time < t_end) {
     for (std::int64_t k = 0; k < chunk; ++k) {
-      if (step(w) != StepStatus::ok) throw DemError(phase + ": non-finite state at t = " + std::to_string(w.time));
+      if (step(w) != StepStatus::ok)
+        throw DemError(phase + ": non-finite state at t = " + std::to_string(w.time));
       each();
       ++steps;
     }
@@ -130,7 +136,8 @@ void configure_world(World& w, const RingShearConfig& cfg, bool rolling_resistan
   const double r0 = 0.5 * cfg.specimen.diameter;
   const double r_min = r0 * (1.0 - cfg.specimen.radius_spread);
   const double m_min = cfg.specimen.density * 4.0 / 3.0 * kPi * r_min * r_min * r_min;
-  w.dt = cfg.numerics.dt > 0.0 ? cfg.numerics.dt : stable_timestep(m_min, w.model, cfg.numerics.timestep_safety);
+  w.dt =
+      cfg.numerics.dt > 0.0 ? cfg.numerics.dt : stable_timestep(m_min, w.model, cfg.numerics.timestep_safety);
   w.neighbour.skin = cfg.numerics.skin_factor * r_min;
 }
 
@@ -138,7 +145,8 @@ Cell cell_for(World& w, const RingShearConfig& cfg, double top_z0) {
   // wall indices follow build order; rebuild the description on a scratch world
   World scratch;
   Cell c = build_cell(scratch, cfg.cell, top_z0, 1.0);
-  if (scratch.walls.size() != w.walls.size()) throw DemError("checkpoint does not match the cell configuration");
+  if (scratch.walls.size() != w.walls.size())
+    throw DemError("checkpoint does not match the cell configuration");
   return c;
 }
 
@@ -157,25 +165,28 @@ void ensure_deposit(const RingShearConfig& cfg, const std::string& cache_dir, co
   const double z_hi = make_cloud(w, cfg);
   const double top_z0 = z_hi + cfg.cell.flange_height + cfg.specimen.diameter;
   build_cell(w, cfg.cell, top_z0, top_z0 + cfg.specimen.diameter);
-  hooks.info(fmt("cloud: %.0f particles up to z = %.1f mm; dt = %.3e s", double(w.particles.size()), z_hi * 1e3, w.dt));
+  hooks.info(fmt("cloud: %.0f particles up to z = %.1f mm; dt = %.3e s", double(w.particles.size()),
+                 z_hi * 1e3, w.dt));
   w.gravity = Vec3(0, 0, -kGravity);
   w.model.local_damping = cfg.preparation.deposit_local_damping;
   const double t_fall = std::sqrt(2.0 * z_hi / kGravity);
   const double d0 = omp_get_wtime();
   rep.deposit_converged = run_until(
       w, cfg.preparation.deposit_max_time, 200,
-      [&] { return w.time > t_fall && unbalanced_force_ratio(w) < cfg.preparation.deposit_ratio; }, [] {}, steps,
-      hooks, "deposit");
+      [&] { return w.time > t_fall && unbalanced_force_ratio(w) < cfg.preparation.deposit_ratio; }, [] {},
+      steps, hooks, "deposit");
   rep.deposit_time_s = w.time;
   rep.deposit_wall_s = omp_get_wtime() - d0;
   rep.wall_s = rep.deposit_wall_s;
   rep.steps = steps;
-  hooks.info(fmt("deposit: %.4f s simulated, unbalanced ratio %.2e", rep.deposit_time_s, unbalanced_force_ratio(w)) +
-             (rep.deposit_converged ? "" : " (deposit_max_time_s reached before deposit_ratio)"));
+  hooks.info(
+      fmt("deposit: %.4f s simulated, unbalanced ratio %.2e", rep.deposit_time_s, unbalanced_force_ratio(w)) +
+      (rep.deposit_converged ? "" : " (deposit_max_time_s reached before deposit_ratio)"));
   save_checkpoint(dep_path, w, to_blob({top_z0, rep}));
 }
 
-PreparedSpecimen prepare_specimen(const RingShearConfig& cfg, const std::string& cache_dir, const Hooks& hooks) {
+PreparedSpecimen prepare_specimen(const RingShearConfig& cfg, const std::string& cache_dir,
+                                  const Hooks& hooks) {
   namespace fs = std::filesystem;
   fs::create_directories(cache_dir);
   const std::string spec_path = cache_dir + "/" + specimen_key(cfg) + ".specimen.ckpt";
@@ -212,7 +223,8 @@ PreparedSpecimen prepare_specimen(const RingShearConfig& cfg, const std::string&
   // lower the top platen from just above the highest ball
   w.model.local_damping = cfg.preparation.local_damping;
   double z_top = 0.0;
-  for (Index i = 0; i < w.particles.size(); ++i) z_top = std::max(z_top, w.particles.x[i].z() + w.particles.radius[i]);
+  for (Index i = 0; i < w.particles.size(); ++i)
+    z_top = std::max(z_top, w.particles.x[i].z() + w.particles.radius[i]);
   const double start = z_top + cfg.cell.flange_height + 0.5 * cfg.specimen.diameter;
   for (Index k : cell.top_group()) w.walls[k].offset.z() = start - top_z0;
   invalidate_neighbours(w);
@@ -244,8 +256,9 @@ PreparedSpecimen prepare_specimen(const RingShearConfig& cfg, const std::string&
       "equilibrate");
   rep.equilibrate_time_s = w.time - t0;
   rep.equilibrium_ratio_reached = unbalanced_force_ratio(w);
-  hooks.info(fmt("equilibrated: ratio %.2e after %.4f s", rep.equilibrium_ratio_reached, rep.equilibrate_time_s) +
-             (rep.equilibrium_converged ? "" : " (equilibrium_max_time_s reached first)"));
+  hooks.info(
+      fmt("equilibrated: ratio %.2e after %.4f s", rep.equilibrium_ratio_reached, rep.equilibrate_time_s) +
+      (rep.equilibrium_converged ? "" : " (equilibrium_max_time_s reached first)"));
 
   // servo to the normal stress
   ServoConfig sc{cfg.servo.gain_factor, cfg.servo.max_speed, cell.area, w.model.ball_wall.kn};
@@ -261,7 +274,10 @@ PreparedSpecimen prepare_specimen(const RingShearConfig& cfg, const std::string&
         good = ok ? good + 1 : 0;
         return good >= 5;
       },
-      [&] { cell.set_top_velocity(w, servo_velocity(sc, ss, cell.sigma_top(w), target, cell.top_contacts(w), w.dt)); },
+      [&] {
+        cell.set_top_velocity(w,
+                              servo_velocity(sc, ss, cell.sigma_top(w), target, cell.top_contacts(w), w.dt));
+      },
       steps, hooks, "servo to sigma_n");
   cell.set_top_velocity(w, 0.0);
   rep.servo_time_s = w.time - t0;

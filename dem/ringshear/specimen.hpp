@@ -30,18 +30,18 @@ struct Hooks {
 };
 
 struct PrepReport {
-  double deposit_time_s = 0, deposit_wall_s = 0;       // simulated / wall-clock
+  double deposit_time_s = 0, deposit_wall_s = 0;  // simulated / wall-clock
   double lower_time_s = 0, equilibrate_time_s = 0, servo_time_s = 0;
-  double wall_s = 0;                                   // total wall-clock of the preparation
+  double wall_s = 0;  // total wall-clock of the preparation
   std::int64_t steps = 0;
-  double height_mm = 0;                                // platen gap after preparation
-  double porosity_settled = 0;                         // over the platen gap, flanges excluded
-  double porosity_nominal = 0;                         // over the nominal cell height (the paper's 53 %)
+  double height_mm = 0;         // platen gap after preparation
+  double porosity_settled = 0;  // over the platen gap, flanges excluded
+  double porosity_nominal = 0;  // over the nominal cell height (the paper's 53 %)
   double sigma_n_kPa = 0;
   double unbalanced_ratio = 0;
   double equilibrium_ratio_reached = 0;
   int deposit_converged = 0, equilibrium_converged = 0, servo_converged = 0;
-  int from_cache = 0;                                  // 1: deposit reused, 2: specimen reused
+  int from_cache = 0;  // 1: deposit reused, 2: specimen reused
 };
 
 struct PreparedSpecimen {
@@ -57,7 +57,8 @@ void configure_world(World& w, const RingShearConfig& cfg, bool rolling_resistan
 void ensure_deposit(const RingShearConfig& cfg, const std::string& cache_dir, const Hooks& hooks);
 
 // Prepares (or loads from cache_dir) the specimen for cfg. Throws dem::DemError on failure.
-PreparedSpecimen prepare_specimen(const RingShearConfig& cfg, const std::string& cache_dir, const Hooks& hooks);
+PreparedSpecimen prepare_specimen(const RingShearConfig& cfg, const std::string& cache_dir,
+                                  const Hooks& hooks);
 
 // Rebuilds the Cell description for a world restored from a checkpoint.
 Cell cell_for(World& w, const RingShearConfig& cfg, double top_z0);

@@ -33,7 +33,8 @@ LinearParams read_params(TableReader t, double r_ref, bool wall) {
   p.mu_r = t.number("mu_r", 0.0);
   p.beta_n = t.number("beta_n", 0.0);
   p.beta_s = t.number("beta_s", 0.0);
-  for (const char* k : {"mu", "mu_r", "beta_n", "beta_s"}) t.require(!(t.number(k, 0.0) < 0.0), k, "must be >= 0");
+  for (const char* k : {"mu", "mu_r", "beta_n", "beta_s"})
+    t.require(!(t.number(k, 0.0) < 0.0), k, "must be >= 0");
   t.require(p.kn > 0.0, deform ? "emod_Pa" : "kn_N_per_m", "must be > 0");
   t.require(p.ks >= 0.0, "ks_N_per_m", "must be >= 0");
   t.finish();
@@ -53,13 +54,14 @@ void read_wall(TableReader t, World& w) {
   if (type == "plane") {
     wall.shape = PlaneWall{t.vec3("point_m", Vec3::Zero()), unit(t, "normal", Vec3::UnitZ())};
   } else if (type == "annulus") {
-    AnnularPlate a{t.vec3("center_m", Vec3::Zero()), unit(t, "normal", Vec3::UnitZ()), t.number("r_in_m", 0.0),
-                   t.required_number("r_out_m")};
+    AnnularPlate a{t.vec3("center_m", Vec3::Zero()), unit(t, "normal", Vec3::UnitZ()),
+                   t.number("r_in_m", 0.0), t.required_number("r_out_m")};
     t.require(a.r_in >= 0.0 && a.r_out > a.r_in, "r_out_m", "need 0 <= r_in_m < r_out_m");
     wall.shape = a;
   } else if (type == "cylinder") {
-    CylinderWall c{t.vec3("base_m", Vec3::Zero()), unit(t, "axis", Vec3::UnitZ()), t.required_number("radius_m"),
-                   t.number("z_min_m", -1e30), t.number("z_max_m", 1e30), t.boolean("inside", true)};
+    CylinderWall c{t.vec3("base_m", Vec3::Zero()), unit(t, "axis", Vec3::UnitZ()),
+                   t.required_number("radius_m"),  t.number("z_min_m", -1e30),
+                   t.number("z_max_m", 1e30),      t.boolean("inside", true)};
     t.require(c.radius > 0.0, "radius_m", "must be > 0");
     wall.shape = c;
   } else if (type == "box") {
@@ -76,7 +78,8 @@ void read_wall(TableReader t, World& w) {
     t.require((b.half.array() > 0.0).all(), "half_extents_m", "must be > 0");
     wall.shape = b;
   } else {
-    t.require(false, "type", "expected \"plane\", \"annulus\", \"cylinder\" or \"box\", got \"" + type + "\"");
+    t.require(false, "type",
+              "expected \"plane\", \"annulus\", \"cylinder\" or \"box\", got \"" + type + "\"");
   }
   wall.motion.velocity = t.vec3("velocity_m_per_s", Vec3::Zero());
   wall.motion.omega = t.number("omega_rad_per_s", 0.0);
@@ -204,7 +207,8 @@ Scene load_scene(const std::string& path) {
   w.model.dashpot_mode = dashpot_mode_from_string(ct->string("dashpot_mode", "full"));
   w.model.rolling = rolling_model_from_string(ct->string("rolling", "rrlinear"));
   w.model.local_damping = ct->number("local_damping", 0.0);
-  ct->require(w.model.local_damping >= 0.0 && w.model.local_damping < 1.0, "local_damping", "must be in [0, 1)");
+  ct->require(w.model.local_damping >= 0.0 && w.model.local_damping < 1.0, "local_damping",
+              "must be in [0, 1)");
   if (auto bb = ct->table("ball_ball")) w.model.ball_ball = read_params(*bb, r_ref, false);
   if (auto bw = ct->table("ball_wall")) w.model.ball_wall = read_params(*bw, r_ref, true);
   ct->finish();
@@ -221,7 +225,8 @@ Scene load_scene(const std::string& path) {
     t.finish();
     s.events.push_back(e);
   }
-  std::stable_sort(s.events.begin(), s.events.end(), [](const Event& a, const Event& b) { return a.time < b.time; });
+  std::stable_sort(s.events.begin(), s.events.end(),
+                   [](const Event& a, const Event& b) { return a.time < b.time; });
 
   for (auto& t : top.tables("measure")) {
     Measure m;
@@ -246,8 +251,9 @@ Scene load_scene(const std::string& path) {
   const double limit = stable_timestep(m_min, w.model, 0.5);
   if (w.dt > limit) {
     char msg[200];
-    std::snprintf(msg, sizeof msg, "timestep %.4g s is above the stability limit %.4g s; use a smaller dt_s or omit it",
-                  w.dt, limit);
+    std::snprintf(msg, sizeof msg,
+                  "timestep %.4g s is above the stability limit %.4g s; use a smaller dt_s or omit it", w.dt,
+                  limit);
     throw input::InputError(path, top.line_of("scene"), "scene.dt_s", msg);
   }
   for (Index id : s.record)
@@ -347,7 +353,8 @@ void write_outputs(const Scene& s, const Result& r, const std::string& dir) {
   for (const Sample& smp : r.samples) {
     tr << smp.time;
     for (std::size_t k = 0; k < smp.x.size(); ++k)
-      for (const Vec3* a : {&smp.x[k], &smp.v[k], &smp.w[k]}) tr << "," << (*a)[0] << "," << (*a)[1] << "," << (*a)[2];
+      for (const Vec3* a : {&smp.x[k], &smp.v[k], &smp.w[k]})
+        tr << "," << (*a)[0] << "," << (*a)[1] << "," << (*a)[2];
     tr << "\n";
   }
   write_file_atomic(dir + "/trajectory.csv", tr.str());
@@ -371,9 +378,10 @@ void write_outputs(const Scene& s, const Result& r, const std::string& dir) {
 
   std::ostringstream sm;
   sm.precision(10);
-  sm << "key,value\nscene," << s.name << "\nsteps," << r.steps << "\ndt_s," << s.world.dt
-     << "\nstatus," << (r.status == StepStatus::ok ? "ok" : "non_finite") << "\ncontact_time_s,"
-     << (r.first_contact_time >= 0 ? r.contact_duration() : 0.0) << "\nmax_overlap_m," << r.max_overlap << "\n";
+  sm << "key,value\nscene," << s.name << "\nsteps," << r.steps << "\ndt_s," << s.world.dt << "\nstatus,"
+     << (r.status == StepStatus::ok ? "ok" : "non_finite") << "\ncontact_time_s,"
+     << (r.first_contact_time >= 0 ? r.contact_duration() : 0.0) << "\nmax_overlap_m," << r.max_overlap
+     << "\n";
   for (const auto& [k, v] : r.measured) sm << k << "," << v << "\n";
   write_file_atomic(dir + "/summary.csv", sm.str());
 }

@@ -6,7 +6,8 @@
 namespace dem::input {
 
 namespace {
-std::string format_message(const std::string& file, int line, const std::string& key, const std::string& what) {
+std::string format_message(const std::string& file, int line, const std::string& key,
+                           const std::string& what) {
   std::string m = file;
   if (line > 0) m += ":" + std::to_string(line);
   m += ": ";
@@ -67,7 +68,9 @@ const toml::node* TableReader::get(const std::string& key) {
   return t_->get(key);
 }
 
-bool TableReader::has(const std::string& key) { return get(key) != nullptr; }
+bool TableReader::has(const std::string& key) {
+  return get(key) != nullptr;
+}
 
 int TableReader::line_of(const std::string& key) const {
   if (const toml::node* n = t_->get(key)) return static_cast<int>(n->source().begin.line);
@@ -102,12 +105,13 @@ double TableReader::required_number(const std::string& key) {
     // a misspelt required key would otherwise only be reported as missing
     std::vector<std::string> unread;
     for (const auto& [k, v] : *t_)
-      if (std::find(known_.begin(), known_.end(), std::string(k.str())) == known_.end()) unread.emplace_back(k.str());
+      if (std::find(known_.begin(), known_.end(), std::string(k.str())) == known_.end())
+        unread.emplace_back(k.str());
     const std::string near = closest_key(key, unread);
     std::string what = "missing (required number)";
     if (!near.empty())
-      what += "; is '" + full_key(near) + "' (line " + std::to_string(line_of(near)) + ") a misspelling of '" +
-              full_key(key) + "'?";
+      what += "; is '" + full_key(near) + "' (line " + std::to_string(line_of(near)) +
+              ") a misspelling of '" + full_key(key) + "'?";
     fail(key, what);
   }
   return number(key, 0.0);
@@ -218,7 +222,8 @@ void TableReader::finish() const {
     if (std::find(known_.begin(), known_.end(), key) != known_.end()) continue;
     const std::string hint = closest_key(key, known_);
     std::string what = "unknown key";
-    if (!hint.empty()) what += "; did you mean '" + full_key(hint) + "'?";
+    if (!hint.empty())
+      what += "; did you mean '" + full_key(hint) + "'?";
     else if (!known_.empty()) {
       what += "; valid keys here:";
       for (const auto& c : known_) what += " " + c;

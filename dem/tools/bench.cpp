@@ -25,7 +25,8 @@ std::string run_bench(const BenchOptions& opt) {
   // Cubic lattice with spacing 0.995 d (every lattice contact pre-loaded by 15 um of overlap, about the
   // overlap of the ring-shear specimen at 200-500 kPa), 5 % of the sites left empty at random and every
   // ball jittered, so the packing relaxes into a dense, disordered, loaded state against the walls.
-  const auto side = static_cast<std::int64_t>(std::ceil(std::cbrt(static_cast<double>(opt.particles) * 1.05)));
+  const auto side =
+      static_cast<std::int64_t>(std::ceil(std::cbrt(static_cast<double>(opt.particles) * 1.05)));
   std::vector<std::int64_t> sites(static_cast<std::size_t>(side * side * side));
   for (std::size_t k = 0; k < sites.size(); ++k) sites[k] = static_cast<std::int64_t>(k);
   std::mt19937_64 rng(opt.seed);
@@ -47,7 +48,8 @@ std::string run_bench(const BenchOptions& opt) {
       nrm[ax] = s == 0 ? 1.0 : -1.0;
       Wall wall;
       wall.name = "box" + std::to_string(2 * ax + s);
-      wall.shape = PlaneWall{s == 0 ? Vec3(Vec3::Constant(0.5 * a - r)) : Vec3(Vec3::Constant(len - 0.5 * a + r)), nrm};
+      wall.shape = PlaneWall{
+          s == 0 ? Vec3(Vec3::Constant(0.5 * a - r)) : Vec3(Vec3::Constant(len - 0.5 * a + r)), nrm};
       wall.motion.velocity = v_wall * nrm;
       w.add_wall(wall);
     }
@@ -67,10 +69,10 @@ std::string run_bench(const BenchOptions& opt) {
   o << "us_per_particle_step=" << elapsed / ps * 1e6 << " threads=" << omp_get_max_threads()
     << " particles=" << opt.particles << " steps=" << opt.steps << " dt_s=" << w.dt << " cn=" << cn
     << " pairs_per_particle=" << double(w.nb.pair_j.size()) / double(opt.particles)
-    << " rebuilds=" << w.profile.rebuilds << " skin_m=" << w.nb.skin << " neighbours=" << us(Stage::neighbours)
-    << " contact_forces=" << us(Stage::contact_forces) << " walls=" << us(Stage::walls)
-    << " gather_integrate=" << us(Stage::gather_integrate) << " move_walls=" << us(Stage::move_walls)
-    << " status=" << (st == StepStatus::ok ? "ok" : "non_finite");
+    << " rebuilds=" << w.profile.rebuilds << " skin_m=" << w.nb.skin
+    << " neighbours=" << us(Stage::neighbours) << " contact_forces=" << us(Stage::contact_forces)
+    << " walls=" << us(Stage::walls) << " gather_integrate=" << us(Stage::gather_integrate)
+    << " move_walls=" << us(Stage::move_walls) << " status=" << (st == StepStatus::ok ? "ok" : "non_finite");
   return o.str();
 }
 

@@ -10,9 +10,9 @@ namespace dem::tools {
 
 struct BenchOptions {
   std::int64_t particles = 12880;
-  std::int64_t steps = 2000;       // timed steps
+  std::int64_t steps = 2000;         // timed steps
   std::int64_t settle_steps = 3000;  // untimed preparation steps
-  double skin_factor = 0.0;        // skin / radius; 0 = engine default
+  double skin_factor = 0.0;          // skin / radius; 0 = engine default
   std::uint64_t seed = 1;
 };
 

@@ -24,7 +24,8 @@ int main(int argc, char** argv) {
   int threads = 0;
   auto* bench = app.add_subcommand("bench", "time the engine on a dense packing of 12880 spheres");
   bench->add_option("--steps", bo.steps, "timed steps")->check(CLI::PositiveNumber);
-  bench->add_option("--settle-steps", bo.settle_steps, "untimed preparation steps")->check(CLI::NonNegativeNumber);
+  bench->add_option("--settle-steps", bo.settle_steps, "untimed preparation steps")
+      ->check(CLI::NonNegativeNumber);
   bench->add_option("--particles", bo.particles, "number of particles")->check(CLI::PositiveNumber);
   bench->add_option("--skin", bo.skin_factor, "Verlet skin / radius (0 = default 0.3)");
   bench->add_option("--threads", threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)");
@@ -37,8 +38,9 @@ int main(int argc, char** argv) {
       const std::string dir = out_dir.empty() ? "runs/scenes/" + s.name : out_dir;
       const auto r = dem::scene::run_scene(s);
       dem::scene::write_outputs(s, r, dir);
-      std::printf("scene=%s steps=%lld dt_s=%.6e status=%s contact_time_s=%.6e max_overlap_m=%.6e", s.name.c_str(),
-                  static_cast<long long>(r.steps), s.world.dt, r.status == dem::StepStatus::ok ? "ok" : "non_finite",
+      std::printf("scene=%s steps=%lld dt_s=%.6e status=%s contact_time_s=%.6e max_overlap_m=%.6e",
+                  s.name.c_str(), static_cast<long long>(r.steps), s.world.dt,
+                  r.status == dem::StepStatus::ok ? "ok" : "non_finite",
                   r.first_contact_time >= 0 ? r.contact_duration() : 0.0, r.max_overlap);
       for (const auto& [k, v] : r.measured) std::printf(" %s=%.6f", k.c_str(), v);
       std::printf("\noutputs in %s\n", dir.c_str());

@@ -1,9 +1,10 @@
 // The cell's geometry and its wall-based measurements against hand-computed values, and the metrics
 // of a synthetic time series with a known peak and residual.
+#include "dem/ringshear/cell.hpp"
+
 #include <catch2/catch.hpp>
 #include <cmath>
 
-#include "dem/ringshear/cell.hpp"
 #include "dem/ringshear/metrics.hpp"
 #include "dem/walls.hpp"
 
@@ -63,7 +64,8 @@ TEST_CASE("metrics of a synthetic series: peak, gamma at peak, residual mean, ba
     Sample x{};
     x.shear_strain = 0.001 * k;
     // rises to 300 at gamma = 0.01, then decays to 200
-    x.q_kPa = x.shear_strain <= 0.01 ? 30000.0 * x.shear_strain : 200.0 + 100.0 * std::exp(-(x.shear_strain - 0.01) / 0.01);
+    x.q_kPa = x.shear_strain <= 0.01 ? 30000.0 * x.shear_strain
+                                     : 200.0 + 100.0 * std::exp(-(x.shear_strain - 0.01) / 0.01);
     x.tau_bottom_kPa = 0.5 * x.q_kPa;
     x.sigma_n_kPa = 200.0 + (k % 2 ? 3.0 : -2.0);
     x.tau_over_sigma = x.tau_bottom_kPa / 200.0;

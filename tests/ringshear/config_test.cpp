@@ -22,36 +22,45 @@ std::string write_case(const std::string& name, const std::string& body) {
 struct Bad {
   const char* name;
   const char* body;
-  int line;             // expected line (0: not checked, e.g. cross-field errors without a line)
-  const char* key;      // expected full key in the message
-  const char* contains; // expected fragment of the reason
+  int line;              // expected line (0: not checked, e.g. cross-field errors without a line)
+  const char* key;       // expected full key in the message
+  const char* contains;  // expected fragment of the reason
 };
 
 const Bad kBad[] = {
-    {"unknown_key", "[loading]\nnormal_stres_kPa = 200\n", 2, "loading.normal_stres_kPa", "did you mean 'loading.normal_stress_kPa'"},
+    {"unknown_key", "[loading]\nnormal_stres_kPa = 200\n", 2, "loading.normal_stres_kPa",
+     "did you mean 'loading.normal_stress_kPa'"},
     {"unknown_section", "[laoding]\nnormal_stress_kPa = 200\n", 1, "laoding", "did you mean 'loading'"},
-    {"negative_stiffness", "[contact.ball_ball]\nkn_N_per_m = -6.3e4\n", 2, "contact.ball_ball.kn_N_per_m", "must be > 0"},
+    {"negative_stiffness", "[contact.ball_ball]\nkn_N_per_m = -6.3e4\n", 2, "contact.ball_ball.kn_N_per_m",
+     "must be > 0"},
     {"negative_friction", "[contact.ball_ball]\nmu = -0.1\n", 2, "contact.ball_ball.mu", "must be >= 0"},
     {"negative_rolling", "[contact.ball_ball]\nmu_r = -0.35\n", 2, "contact.ball_ball.mu_r", "must be >= 0"},
     {"zero_rate", "[loading]\nshear_rate_deg_per_s = 0\n", 2, "loading.shear_rate_deg_per_s", "must be > 0"},
-    {"string_for_number", "[loading]\nnormal_stress_kPa = \"200\"\n", 2, "loading.normal_stress_kPa", "expected a number"},
+    {"string_for_number", "[loading]\nnormal_stress_kPa = \"200\"\n", 2, "loading.normal_stress_kPa",
+     "expected a number"},
     {"too_many_particles", "[specimen]\nparticles = 100000\n", 2, "specimen.particles", "cannot fit"},
-    {"particle_wider_than_gap", "[cell]\ninner_diameter_mm = 140\n[specimen]\ndiameter_mm = 6\n", 4, "specimen.diameter_mm", "do not fit"},
-    {"flange_taller_than_cell", "[cell]\nheight_mm = 25\nflange_height_mm = 12\n", 3, "cell.flange_height_mm", "taller"},
+    {"particle_wider_than_gap", "[cell]\ninner_diameter_mm = 140\n[specimen]\ndiameter_mm = 6\n", 4,
+     "specimen.diameter_mm", "do not fit"},
+    {"flange_taller_than_cell", "[cell]\nheight_mm = 25\nflange_height_mm = 12\n", 3, "cell.flange_height_mm",
+     "taller"},
     {"inner_outside_outer", "[cell]\ninner_diameter_mm = 160\n", 2, "cell.inner_diameter_mm", "smaller than"},
     {"dt_above_limit", "[numerics]\ndt_s = 1e-4\n", 2, "numerics.dt_s", "stability limit"},
     {"damping_ratio_one", "[contact.ball_ball]\nbeta_n = 1.5\n", 2, "contact.ball_ball.beta_n", "<= 1"},
     {"bad_enum", "[contact]\nrolling_model = \"rr_linear\"\n", 2, "contact.rolling_model", "is not one of"},
-    {"negative_stress", "[loading]\nnormal_stress_kPa = -200\n", 2, "loading.normal_stress_kPa", "must be > 0"},
+    {"negative_stress", "[loading]\nnormal_stress_kPa = -200\n", 2, "loading.normal_stress_kPa",
+     "must be > 0"},
     {"toml_syntax", "[loading\nnormal_stress_kPa = 200\n", 1, "", "TOML syntax error"},
-    {"sample_longer_than_shear", "[loading]\nshear_strain_max = 0.01\n[output]\nsample_strain = 0.02\n", 4, "output.sample_strain", "smaller than"},
+    {"sample_longer_than_shear", "[loading]\nshear_strain_max = 0.01\n[output]\nsample_strain = 0.02\n", 4,
+     "output.sample_strain", "smaller than"},
     {"integer_expected", "[specimen]\nparticles = 12.5\n", 2, "specimen.particles", "expected an integer"},
     {"table_expected", "loading = 5\n", 1, "loading", "expected a table"},
-    {"rve_wider_than_gap", "[output]\nrve_radius_mm = 40\n", 2, "output.rve_radius_mm", "wider than the annulus"},
+    {"rve_wider_than_gap", "[output]\nrve_radius_mm = 40\n", 2, "output.rve_radius_mm",
+     "wider than the annulus"},
 };
 }  // namespace
 
-TEST_CASE("malformed ring-shear configs are rejected with file, line, key and reason", "[ringshear][config]") {
+TEST_CASE("malformed ring-shear configs are rejected with file, line, key and reason",
+          "[ringshear][config]") {
   for (const Bad& b : kBad) {
     INFO("case " << b.name);
     const std::string path = write_case(b.name, b.body);
@@ -73,7 +82,7 @@ TEST_CASE("malformed ring-shear configs are rejected with file, line, key and re
 TEST_CASE("command-line overrides are checked like file keys", "[ringshear][config]") {
   const std::string path = write_case("ok", "[loading]\nnormal_stress_kPa = 200\n");
   const auto c = read_config(path, dem::ringshear::parse_overrides({"loading.normal_stress_kPa=500",
-                                                                     "loading.shear_rate_deg_per_s=52.8"}));
+                                                                    "loading.shear_rate_deg_per_s=52.8"}));
   CHECK(c.loading.normal_stress == Approx(5.0e5).epsilon(1e-15));
   CHECK(c.loading.shear_rate == Approx(52.8).epsilon(1e-15));
   try {
@@ -92,7 +101,8 @@ TEST_CASE("command-line overrides are checked like file keys", "[ringshear][conf
 }
 
 TEST_CASE("units are converted once: resolved config round-trips", "[ringshear][config]") {
-  const std::string path = write_case("units", "[cell]\nouter_diameter_mm = 150\n[loading]\nnormal_stress_kPa = 200\n");
+  const std::string path =
+      write_case("units", "[cell]\nouter_diameter_mm = 150\n[loading]\nnormal_stress_kPa = 200\n");
   const auto c = read_config(path);
   CHECK(c.cell.outer_radius == Approx(0.075).epsilon(1e-15));
   CHECK(c.loading.normal_stress == Approx(2.0e5).epsilon(1e-15));
@@ -103,7 +113,8 @@ TEST_CASE("units are converted once: resolved config round-trips", "[ringshear][
   CHECK(dem::ringshear::to_toml(c2) == dem::ringshear::to_toml(c));
 }
 
-TEST_CASE("specimen keys ignore shear-only settings, deposit keys also mu_r and sigma_n", "[ringshear][config]") {
+TEST_CASE("specimen keys ignore shear-only settings, deposit keys also mu_r and sigma_n",
+          "[ringshear][config]") {
   const std::string path = write_case("keys", "");
   const auto base = read_config(path);
   const auto hr = read_config(path, dem::ringshear::parse_overrides({"loading.shear_rate_deg_per_s=52.8"}));

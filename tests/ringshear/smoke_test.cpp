@@ -33,7 +33,8 @@ double mean_residual(const std::vector<Sample>& s, double g_from, F f) {
 }
 }  // namespace
 
-TEST_CASE("smoke ring shear: outputs, servo band, torque and stress consistency, restart", "[ringshear][smoke]") {
+TEST_CASE("smoke ring shear: outputs, servo band, torque and stress consistency, restart",
+          "[ringshear][smoke]") {
   const fs::path root = fs::temp_directory_path() / "ringshear_smoke_test";
   fs::remove_all(root);
   const auto cfg = read_config(std::string(RINGSHEAR_SOURCE_DIR) + "/sweeps/smoke.toml");
@@ -44,14 +45,15 @@ TEST_CASE("smoke ring shear: outputs, servo band, torque and stress consistency,
   REQUIRE(a.status == "complete");
 
   // every output is there; the time series has the required columns
-  for (const char* f : {"config.toml", "status.csv", "timeseries.csv", "metrics.csv", "profile.csv", "log.txt"})
+  for (const char* f :
+       {"config.toml", "status.csv", "timeseries.csv", "metrics.csv", "profile.csv", "log.txt"})
     CHECK(fs::exists(fs::path(a.case_dir) / f));
   CHECK_FALSE(fs::exists(fs::path(a.case_dir) / "shear.ckpt"));
   const std::string header = slurp(a.case_dir + "/timeseries.csv").substr(0, 400);
-  for (const char* col : {"time_s", "theta_deg", "shear_strain", "vol_strain", "height_mm", "sigma_n_kPa",
-                          "tau_bottom_kPa", "tau_top_kPa", "q_kPa", "p_kPa", "tau_thetaz_kPa", "porosity",
-                          "porosity_rve", "cn", "cn_rve", "cn_mech", "kinetic_energy_J", "unbalanced_ratio",
-                          "inertial_number"})
+  for (const char* col :
+       {"time_s", "theta_deg", "shear_strain", "vol_strain", "height_mm", "sigma_n_kPa", "tau_bottom_kPa",
+        "tau_top_kPa", "q_kPa", "p_kPa", "tau_thetaz_kPa", "porosity", "porosity_rve", "cn", "cn_rve",
+        "cn_mech", "kinetic_energy_J", "unbalanced_ratio", "inertial_number"})
     CHECK(header.find(col) != std::string::npos);
   CHECK(slurp(a.case_dir + "/status.csv").find("status,complete") != std::string::npos);
   const auto series = read_series_csv(a.case_dir + "/timeseries.csv");
@@ -71,7 +73,8 @@ TEST_CASE("smoke ring shear: outputs, servo band, torque and stress consistency,
   const double tt = mean_residual(series, g_res, [](const Sample& s) { return s.tau_top_kPa; });
   const double tz = mean_residual(series, g_res, [](const Sample& s) { return s.tau_thetaz_kPa; });
   const double ratio = mean_residual(series, g_res, [](const Sample& s) { return s.tau_over_sigma; });
-  INFO("tau_bottom " << tb << " kPa, tau_top " << tt << " kPa, tau_thetaz " << tz << " kPa, tau/sigma " << ratio);
+  INFO("tau_bottom " << tb << " kPa, tau_top " << tt << " kPa, tau_thetaz " << tz << " kPa, tau/sigma "
+                     << ratio);
   // bottom and top torques: the specimen's angular momentum changes little in the residual state
   CHECK(std::abs(tb - tt) < 0.05 * std::abs(tb));
   // contact stress tau_theta_z: same sign and order of magnitude as the torque-based tau
