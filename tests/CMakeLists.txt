@@ -31,7 +31,7 @@ add_test(NAME study_kill_and_resume_smoke
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ringshear/kill_resume.sh $<TARGET_FILE:study_cli>
                  ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-kill-resume)
 set_tests_properties(study_run_smoke study_kill_and_resume_smoke PROPERTIES LABELS ringshear ENVIRONMENT OMP_NUM_THREADS=1)
-ringshear_add_tests(study study_lib)
+ringshear_add_tests(study study_lib study_runner)
 add_test(NAME study_driver_smoke_sweep
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study/study_cli.sh $<TARGET_FILE:study_cli> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_BINARY_DIR}/test-study)
