@@ -1,5 +1,7 @@
 #include "dem/checkpoint.hpp"
 
+#include "dem/hash.hpp"
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -15,15 +17,6 @@ namespace dem {
 namespace {
 
 constexpr char kMagic[8] = {'R', 'S', 'H', 'R', 'C', 'K', 'P', 'T'};
-
-std::uint64_t fnv1a(const std::string& s) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
 
 struct Writer {
   std::string out;

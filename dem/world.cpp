@@ -1,5 +1,7 @@
 #include "dem/world.hpp"
 
+#include "dem/hash.hpp"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -443,14 +445,8 @@ std::int64_t active_wall_contacts(const World& w) {
 
 namespace {
 struct Fnv {
-  std::uint64_t h = 1469598103934665603ull;
-  void bytes(const void* p, std::size_t len) {
-    const auto* b = static_cast<const unsigned char*>(p);
-    for (std::size_t k = 0; k < len; ++k) {
-      h ^= b[k];
-      h *= 1099511628211ull;
-    }
-  }
+  std::uint64_t h = kFnvOffset;
+  void bytes(const void* p, std::size_t len) { h = fnv1a(p, len, h); }
   template <class T>
   void vec(const std::vector<T>& v) {
     if (!v.empty()) bytes(v.data(), v.size() * sizeof(T));

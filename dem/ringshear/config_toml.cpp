@@ -8,6 +8,7 @@
 #include <optional>
 #include <sstream>
 
+#include "dem/hash.hpp"
 #include "dem/scene/toml_input.hpp"
 
 namespace dem::ringshear {
@@ -276,13 +277,8 @@ struct KeyVisitor {
 };
 
 std::string hex_hash(const std::string& s) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char ch : s) {
-    h ^= ch;
-    h *= 1099511628211ull;
-  }
   char b[17];
-  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(fnv1a(s)));
   return b;
 }
 
