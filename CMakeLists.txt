@@ -37,12 +37,14 @@ if(RINGSHEAR_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# Git commit recorded in every output (provenance).
-execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE RINGSHEAR_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT RINGSHEAR_GIT_COMMIT)
-  set(RINGSHEAR_GIT_COMMIT "unknown")
-endif()
+# Git commit recorded in every output (provenance): regenerated at every build, not only at configure
+# time, so results never carry a stale commit (cmake/git_commit.cmake; "-dirty" for local changes).
+set(RINGSHEAR_COMMIT_HEADER ${CMAKE_BINARY_DIR}/generated/ringshear_commit.h)
+add_custom_target(ringshear_commit
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${RINGSHEAR_COMMIT_HEADER}
+          -P ${PROJECT_SOURCE_DIR}/cmake/git_commit.cmake
+  BYPRODUCTS ${RINGSHEAR_COMMIT_HEADER}
+  COMMENT "recording the git commit")
 
 add_subdirectory(dem)
 add_subdirectory(study)

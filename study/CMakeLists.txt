@@ -7,7 +7,6 @@ add_library(study_lib STATIC csv_table.cpp report_data.cpp trends.cpp plots.cpp 
                              report_tables.cpp report.cpp)
 target_include_directories(study_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(study_lib PUBLIC dem ringshear fmt::fmt PRIVATE tomlplusplus::tomlplusplus ringshear_warnings)
-target_compile_definitions(study_lib PRIVATE RINGSHEAR_GIT_COMMIT="${RINGSHEAR_GIT_COMMIT}")
 
 # Sweep plans and the case runner (threads; MPI when found at configure time).
 find_package(MPI COMPONENTS CXX)
@@ -21,5 +20,4 @@ else()
 endif()
 target_include_directories(study_runner PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(study_runner PUBLIC ringshear PRIVATE ringshear_warnings)
-target_compile_definitions(study_runner PRIVATE RINGSHEAR_GIT_COMMIT="${RINGSHEAR_GIT_COMMIT}")
 target_link_libraries(study_cli PRIVATE study_runner study_lib)

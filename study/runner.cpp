@@ -17,12 +17,9 @@
 #include "dem/checkpoint.hpp"
 #include "dem/ringshear/config_toml.hpp"
 #include "dem/ringshear/metrics.hpp"
+#include "dem/ringshear/provenance.hpp"
 #include "dem/ringshear/run_case.hpp"
 #include "dem/ringshear/specimen.hpp"
-
-#ifndef RINGSHEAR_GIT_COMMIT
-#define RINGSHEAR_GIT_COMMIT "unknown"
-#endif
 
 namespace study {
 
@@ -88,9 +85,9 @@ void write_study_meta(const Plan& plan, const std::string& study_dir) {
   char when[64];
   std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
   const std::string meta = "key,value\nname," + plan.name + "\nsweep_file," + csv_cell(plan.sweep_file) +
-                           "\nbase_file," + csv_cell(plan.base_file) + "\ncommit," + RINGSHEAR_GIT_COMMIT +
-                           "\ncreated," + when + "\ncases," + std::to_string(plan.cases.size()) + "\naxes," +
-                           axes + "\n";
+                           "\nbase_file," + csv_cell(plan.base_file) + "\ncommit," +
+                           dem::ringshear::git_commit() + "\ncreated," + when + "\ncases," +
+                           std::to_string(plan.cases.size()) + "\naxes," + axes + "\n";
   dem::write_file_atomic(study_dir + "/study.csv", meta);
 }
 

@@ -246,8 +246,10 @@ void finding2(Evaluator& e, const TrendTolerances& t) {
         return greater(b.id, post_peak_drop(b), a.id, post_peak_drop(a), t.drop_abs, false);
       },
       needs);
-  e.pair("2", "HR rises gradually: γ at peak q later for HR", "γ at peak q: HR > LR", Factor::rate, any(),
-         metric_greater("gamma_at_peak_q", 0.0, false, true), needs);
+  // a peak at the very end of both runs is no evidence either way: the difference must exceed 0.002
+  // (two samples of the default sample_strain of a quick study)
+  e.pair("2", "HR rises gradually: γ at peak q later for HR", "γ at peak q: HR − LR > 0.002", Factor::rate,
+         any(), metric_greater("gamma_at_peak_q", 0.002, false, true), needs);
 }
 
 void finding3(Evaluator& e, const TrendTolerances& t) {

@@ -11,12 +11,9 @@
 #include "dem/checkpoint.hpp"
 #include "dem/diagnostics.hpp"
 #include "dem/ringshear/config_toml.hpp"
+#include "dem/ringshear/provenance.hpp"
 #include "dem/servo.hpp"
 #include "dem/vtk.hpp"
-
-#ifndef RINGSHEAR_GIT_COMMIT
-#define RINGSHEAR_GIT_COMMIT "unknown"
-#endif
 
 namespace dem::ringshear {
 
@@ -213,7 +210,7 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
     std::string s =
         "key,value\nstatus," + status + "\nreason," + reason + "\ncase_id," + id + "\nconfig_hash," + hash +
         "\nspecimen_key," + specimen_key(cfg) + "\ndeposit_key," + deposit_key(cfg) + "\ncommit," +
-        RINGSHEAR_GIT_COMMIT + "\nthreads," + std::to_string(omp_get_max_threads()) + "\ndt_s," +
+        dem::ringshear::git_commit() + "\nthreads," + std::to_string(omp_get_max_threads()) + "\ndt_s," +
         num(res.dt) + "\nparticles," + std::to_string(cfg.specimen.particles) + "\nprep_wall_s," +
         num(res.prep.wall_s) + "\nprep_steps," + std::to_string(res.prep.steps) + "\nprep_from_cache," +
         std::to_string(res.prep.from_cache) + "\nprep_height_mm," + num(res.prep.height_mm) +
