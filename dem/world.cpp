@@ -283,7 +283,7 @@ StepStatus step(World& w) {
 
   {
     Timer t(w.profile, Stage::contact_forces);
-#pragma omp parallel for schedule(dynamic, 128) if (n >= kParallelMin)
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
     for (Index i = 0; i < n; ++i) {
       const Vec3 xi = P.x[i];
       const double ri = P.radius[i];
@@ -323,7 +323,7 @@ StepStatus step(World& w) {
 
   {
     Timer t(w.profile, Stage::walls);
-#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
     for (Index i = 0; i < n; ++i) {
       const double ri = P.radius[i];
       for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
