@@ -84,6 +84,11 @@ void write_study_meta(const Plan& plan, const std::string& study_dir) {
   const std::time_t t = std::time(nullptr);
   char when[64];
   std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  // a rerun of the same study keeps the date and commit of the run that made it
+  if (fs::exists(study_dir + "/study.csv")) {
+    auto old = read_kv(study_dir + "/study.csv");
+    if (old["cases"] == std::to_string(plan.cases.size()) && old["sweep_file"] == csv_cell(plan.sweep_file)) return;
+  }
   const std::string meta = "key,value\nname," + plan.name + "\nsweep_file," + csv_cell(plan.sweep_file) +
                            "\nbase_file," + csv_cell(plan.base_file) + "\ncommit," +
                            dem::ringshear::git_commit() + "\ncreated," + when + "\ncases," +
