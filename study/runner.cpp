@@ -87,7 +87,8 @@ void write_study_meta(const Plan& plan, const std::string& study_dir) {
   // a rerun of the same study keeps the date and commit of the run that made it
   if (fs::exists(study_dir + "/study.csv")) {
     auto old = read_kv(study_dir + "/study.csv");
-    if (old["cases"] == std::to_string(plan.cases.size()) && old["sweep_file"] == csv_cell(plan.sweep_file)) return;
+    if (old["cases"] == std::to_string(plan.cases.size()) && old["sweep_file"] == csv_cell(plan.sweep_file))
+      return;
   }
   const std::string meta = "key,value\nname," + plan.name + "\nsweep_file," + csv_cell(plan.sweep_file) +
                            "\nbase_file," + csv_cell(plan.base_file) + "\ncommit," +
@@ -233,7 +234,12 @@ StudyOutcome run_study(const Plan& plan, const RunOptions& opt) {
     if (dkeys.insert(rs::deposit_key(plan.cases[i].config)).second) deposits.push_back(i);
     if (keys.insert(plan.cases[i].specimen_key).second) firsts.push_back(i);
   }
-  parallel_for(static_cast<int>(deposits.size()), jobs, threads, [&](int k) {
+  // fewer preparation tasks than jobs: give each the cores the idle jobs would have had
+  auto prep_threads = [&](std::size_t tasks) {
+    return opt.threads > 0 ? opt.threads
+                           : std::max(1, cores / std::max(1, std::min<int>(jobs, static_cast<int>(tasks))));
+  };
+  parallel_for(static_cast<int>(deposits.size()), jobs, prep_threads(deposits.size()), [&](int k) {
     const Case& c = plan.cases[deposits[k]];
     const std::string tag = "[deposit " + rs::deposit_key(c.config).substr(0, 8) + "] ";
     rs::Hooks h;
@@ -249,7 +255,7 @@ StudyOutcome run_study(const Plan& plan, const RunOptions& opt) {
       log(tag + "deposition failed: " + e.what());
     }
   });
-  parallel_for(static_cast<int>(firsts.size()), jobs, threads, [&](int k) {
+  parallel_for(static_cast<int>(firsts.size()), jobs, prep_threads(firsts.size()), [&](int k) {
     const Case& c = plan.cases[firsts[k]];
     rs::Hooks h;
     h.log = [&](const std::string& s) { log("[specimen " + c.specimen_key.substr(0, 8) + "] " + s); };
