@@ -48,6 +48,7 @@ add_custom_target(ringshear_commit
 
 add_subdirectory(dem)
 add_subdirectory(study)
+add_subdirectory(calibration)
 
 enable_testing()
 add_subdirectory(tests)

@@ -36,3 +36,4 @@ add_test(NAME study_driver_smoke_sweep
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study/study_cli.sh $<TARGET_FILE:study_cli> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_BINARY_DIR}/test-study)
 set_tests_properties(study_driver_smoke_sweep PROPERTIES LABELS study ENVIRONMENT OMP_NUM_THREADS=1)
+ringshear_add_tests(calibration calibration)
