@@ -27,18 +27,7 @@ std::string toml_text(const toml::node& n, const std::string& file) {
   } else if (auto s = n.value_exact<std::string>()) {
     o << '"' << *s << '"';
   } else if (auto d = n.value_exact<double>()) {
-    char b[40];
-    std::snprintf(b, sizeof b, "%.17g", *d);
-    std::string t = b;
-    for (int prec = 15; prec <= 17; ++prec) {
-      std::snprintf(b, sizeof b, "%.*g", prec, *d);
-      if (std::strtod(b, nullptr) == *d) {
-        t = b;
-        break;
-      }
-    }
-    if (t.find_first_of(".eEn") == std::string::npos) t += ".0";
-    o << t;
+    o << dem::ringshear::toml_number(*d);
   } else if (auto i = n.value_exact<std::int64_t>()) {
     o << *i;
   } else if (auto b = n.value_exact<bool>()) {

@@ -223,17 +223,7 @@ struct WriteVisitor {
     }
     return true;
   }
-  static std::string num(double v) {
-    // shortest of %.15g / %.16g / %.17g that reads back exactly
-    char b[40];
-    for (int prec = 15; prec <= 17; ++prec) {
-      std::snprintf(b, sizeof b, "%.*g", prec, v);
-      if (std::strtod(b, nullptr) == v) break;
-    }
-    std::string s(b);
-    if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-    return s;
-  }
+  static std::string num(double v) { return toml_number(v); }
   void number(const std::string& key, double& field, double scale, const Range&) {
     if (want(key)) out << key << " = " << num(field / scale) << "\n";
   }
@@ -329,6 +319,18 @@ void apply_override(toml::table& root, const Override& o) {
 }
 
 }  // namespace
+
+std::string toml_number(double v) {
+  // shortest of %.15g / %.16g / %.17g that reads back exactly
+  char b[40];
+  for (int prec = 15; prec <= 17; ++prec) {
+    std::snprintf(b, sizeof b, "%.*g", prec, v);
+    if (std::strtod(b, nullptr) == v) break;
+  }
+  std::string s(b);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
 
 Overrides parse_overrides(const std::vector<std::string>& set_args) {
   Overrides o;

@@ -37,6 +37,9 @@ std::string config_hash(const RingShearConfig& c);
 std::string specimen_key(const RingShearConfig& c);
 std::string deposit_key(const RingShearConfig& c);
 
+// A TOML float that reads back exactly, as short as possible ("0.3", not "0.29999999999999999").
+std::string toml_number(double v);
+
 // Every valid key, "section.key" (for suggestions in other layers, e.g. sweep axes).
 std::vector<std::string> valid_keys();
 
