@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -60,6 +61,10 @@ struct PreparationConfig {
   double servo_tolerance = 0.01;       // relative sigma_n error to accept the consolidated state
   double servo_ratio = 1e-4;           // ... together with this unbalanced-force ratio
   double servo_max_time = 0.5;         // [s] simulated
+  // Friction used by every preparation phase instead of the case's contact.* values (unset: the case's
+  // own). A calibration sets these to its base values, so that every parameter set it tries shears the
+  // same prepared packing (common random numbers); the case's own friction takes over when shear starts.
+  std::optional<double> ball_ball_mu, ball_ball_mu_r, ball_wall_mu, ball_wall_mu_r;
 };
 
 struct ServoSettings {
@@ -112,5 +117,10 @@ struct RingShearConfig {
   double omega() const;                                       // [rad/s]
   ContactModel contact_model(bool rolling_resistance) const;  // resolved stiffnesses; mu_r zeroed if false
 };
+
+// The configuration the preparation phases see: contact friction replaced by the preparation.* friction
+// where set, and those settings cleared. Specimens and deposits are made from (and keyed by) this view, so
+// a case that prepares at mu = 0.6 and shears at mu = 0.4 shares its specimen with the case at mu = 0.6.
+RingShearConfig preparation_view(const RingShearConfig& c);
 
 }  // namespace dem::ringshear

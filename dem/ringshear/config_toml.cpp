@@ -113,6 +113,10 @@ void visit_fields(V& v, RingShearConfig& c) {
   v.number("servo_tolerance", c.preparation.servo_tolerance, 1.0, Range{0.0, 1.0, true, true});
   v.number("servo_ratio", c.preparation.servo_ratio, 1.0, kPositive);
   v.number("servo_max_time_s", c.preparation.servo_max_time, 1.0, kPositive);
+  v.optional_number("ball_ball_mu", c.preparation.ball_ball_mu, kNonNegative);
+  v.optional_number("ball_ball_mu_r", c.preparation.ball_ball_mu_r, kNonNegative);
+  v.optional_number("ball_wall_mu", c.preparation.ball_wall_mu, kNonNegative);
+  v.optional_number("ball_wall_mu_r", c.preparation.ball_wall_mu_r, kNonNegative);
 
   v.section("servo");
   v.number("gain_factor", c.servo.gain_factor, 1.0, Range{0.0, 1.0, true, false});
@@ -172,6 +176,12 @@ struct ReadVisitor {
     check(v, key, r);
     field = v * scale;
   }
+  void optional_number(const std::string& key, std::optional<double>& field, const Range& r) {
+    if (!*cur || !(*cur)->has(key)) return;
+    const double v = (*cur)->number(key, 0.0);
+    check(v, key, r);
+    field = v;
+  }
   template <class I>
   void integer(const std::string& key, I& field, const Range& r) {
     if (!*cur || !(*cur)->has(key)) return;
@@ -227,6 +237,9 @@ struct WriteVisitor {
   void number(const std::string& key, double& field, double scale, const Range&) {
     if (want(key)) out << key << " = " << num(field / scale) << "\n";
   }
+  void optional_number(const std::string& key, std::optional<double>& field, const Range&) {
+    if (field && want(key)) out << key << " = " << num(*field) << "\n";  // unset: not written
+  }
   template <class I>
   void integer(const std::string& key, I& field, const Range&) {
     if (want(key)) out << key << " = " << static_cast<long long>(field) << "\n";
@@ -254,6 +267,7 @@ struct KeyVisitor {
   void section(const std::string& s) { sec = s; }
   void add(const std::string& k) { keys.push_back(sec + "." + k); }
   void number(const std::string& k, double&, double, const Range&) { add(k); }
+  void optional_number(const std::string& k, std::optional<double>&, const Range&) { add(k); }
   template <class I>
   void integer(const std::string& k, I&, const Range&) {
     add(k);
@@ -403,7 +417,8 @@ std::string config_hash(const RingShearConfig& c) {
                   }));
 }
 
-std::string deposit_key(const RingShearConfig& c) {
+std::string deposit_key(const RingShearConfig& case_config) {
+  const RingShearConfig c = preparation_view(case_config);
   return hex_hash(kPreparationVersion + filtered_toml(c, [](const std::string& s, const std::string& k) {
                     if (s == "case") return k == "seed";
                     if (s == "numerics") return k != "max_overlap_ratio";  // a guard of the shear phase only
@@ -417,7 +432,8 @@ std::string deposit_key(const RingShearConfig& c) {
                   }));
 }
 
-std::string specimen_key(const RingShearConfig& c) {
+std::string specimen_key(const RingShearConfig& case_config) {
+  const RingShearConfig c = preparation_view(case_config);
   return hex_hash(kPreparationVersion + filtered_toml(c, [](const std::string& s, const std::string& k) {
                     if (s == "case") return k == "seed";
                     if (s == "numerics") return k != "max_overlap_ratio";
@@ -491,6 +507,19 @@ double RingShearConfig::mean_radius() const {
 }
 double RingShearConfig::omega() const {
   return loading.shear_rate * kPi / 180.0;
+}
+
+RingShearConfig preparation_view(const RingShearConfig& c) {
+  RingShearConfig v = c;
+  auto take = [](std::optional<double>& from, double& to) {
+    if (from) to = *from;
+    from.reset();
+  };
+  take(v.preparation.ball_ball_mu, v.contact.ball_ball.mu);
+  take(v.preparation.ball_ball_mu_r, v.contact.ball_ball.mu_r);
+  take(v.preparation.ball_wall_mu, v.contact.ball_wall.mu);
+  take(v.preparation.ball_wall_mu_r, v.contact.ball_wall.mu_r);
+  return v;
 }
 
 ContactModel RingShearConfig::contact_model(bool rolling_resistance) const {

@@ -262,7 +262,11 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
       st.h.next_sample = 0.0;
       st.h.next_checkpoint = cfg.output.checkpoint_strain;
       st.h.next_vtk = 0.0;
+      // the case's own contact model from here on (it differs from the specimen's only where
+      // preparation.*_mu* fixed the preparation friction)
+      w.model = cfg.contact_model(true);
       w.model.local_damping = cfg.loading.local_damping;
+      validate(w.model);
       cell.set_bottom_omega(w, cfg.omega());
       log("shear: omega = " + num(cfg.omega()) + " rad/s, h0 = " + num(st.h.ref.h0 * 1e3) +
           " mm, gamma_max = " + num(cfg.loading.shear_strain_max));

@@ -150,7 +150,8 @@ Cell cell_for(World& w, const RingShearConfig& cfg, double top_z0) {
   return c;
 }
 
-void ensure_deposit(const RingShearConfig& cfg, const std::string& cache_dir, const Hooks& hooks) {
+void ensure_deposit(const RingShearConfig& case_config, const std::string& cache_dir, const Hooks& hooks) {
+  const RingShearConfig cfg = preparation_view(case_config);
   namespace fs = std::filesystem;
   fs::create_directories(cache_dir);
   const std::string dep_path = cache_dir + "/" + deposit_key(cfg) + ".deposit.ckpt";
@@ -185,8 +186,9 @@ void ensure_deposit(const RingShearConfig& cfg, const std::string& cache_dir, co
   save_checkpoint(dep_path, w, to_blob({top_z0, rep}));
 }
 
-PreparedSpecimen prepare_specimen(const RingShearConfig& cfg, const std::string& cache_dir,
+PreparedSpecimen prepare_specimen(const RingShearConfig& case_config, const std::string& cache_dir,
                                   const Hooks& hooks) {
+  const RingShearConfig cfg = preparation_view(case_config);
   namespace fs = std::filesystem;
   fs::create_directories(cache_dir);
   const std::string spec_path = cache_dir + "/" + specimen_key(cfg) + ".specimen.ckpt";

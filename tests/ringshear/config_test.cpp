@@ -127,3 +127,30 @@ TEST_CASE("specimen keys ignore shear-only settings, deposit keys also mu_r and 
   CHECK(dem::ringshear::deposit_key(s500) == dem::ringshear::deposit_key(base));
   CHECK(dem::ringshear::specimen_key(s500) != dem::ringshear::specimen_key(base));
 }
+
+TEST_CASE("fixed preparation friction: a case shearing at other friction shares the specimen",
+          "[ringshear][config]") {
+  using dem::ringshear::parse_overrides;
+  const std::string path = write_case("prep_friction", "");
+  const auto base = read_config(path);  // Table 1: mu = 0.6, mu_r = 0.35
+  // shears at mu = 0.4, mu_r = 0.1 but prepares at the base values
+  const auto crn =
+      read_config(path, parse_overrides({"contact.ball_ball.mu=0.4", "contact.ball_ball.mu_r=0.1",
+                                         "preparation.ball_ball_mu=0.6", "preparation.ball_ball_mu_r=0.35"}));
+  const auto own =
+      read_config(path, parse_overrides({"contact.ball_ball.mu=0.4", "contact.ball_ball.mu_r=0.1"}));
+  CHECK(dem::ringshear::specimen_key(crn) == dem::ringshear::specimen_key(base));
+  CHECK(dem::ringshear::deposit_key(crn) == dem::ringshear::deposit_key(base));
+  CHECK(dem::ringshear::config_hash(crn) != dem::ringshear::config_hash(base));
+  CHECK(dem::ringshear::specimen_key(own) != dem::ringshear::specimen_key(base));
+  const auto view = dem::ringshear::preparation_view(crn);
+  CHECK(view.contact.ball_ball.mu == 0.6);
+  CHECK(view.contact.ball_ball.mu_r == 0.35);
+  CHECK(!view.preparation.ball_ball_mu);
+  CHECK(crn.contact.ball_ball.mu == 0.4);
+  // unset preparation friction is not written, so configs without it keep their hashes; set, it round-trips
+  CHECK(dem::ringshear::to_toml(base).find("ball_ball_mu") == std::string::npos);
+  const auto again = read_config(write_case("prep_friction_resolved", dem::ringshear::to_toml(crn)));
+  CHECK(dem::ringshear::config_hash(again) == dem::ringshear::config_hash(crn));
+  CHECK(again.preparation.ball_ball_mu == 0.6);
+}
