@@ -58,6 +58,7 @@ OptimizerResult run_once(const Objective& f, std::vector<double> x0, const std::
   o.set_upper_bounds(hi);
   o.set_maxeval(max_evals);
   if (opt.xtol_rel > 0) o.set_xtol_rel(opt.xtol_rel);
+  if (opt.xtol_abs > 0) o.set_xtol_abs(opt.xtol_abs);
   if (opt.ftol_abs > 0) o.set_ftol_abs(opt.ftol_abs);
   if (opt.max_seconds > 0) o.set_maxtime(opt.max_seconds);
   if (!is_global(algo)) {

@@ -13,6 +13,7 @@ struct OptimizerOptions {
   std::string algorithm = "bobyqa";  // bobyqa, neldermead, cobyla (local); direct_l, crs2 (global)
   int max_evaluations = 200;
   double xtol_rel = 1e-6;            // relative change of x between steps
+  double xtol_abs = 0.0;             // absolute change of every x_i between steps (0: off)
   double ftol_abs = 0.0;             // absolute change of f between steps (0: off)
   double max_seconds = 0.0;          // 0: no limit
   std::vector<double> initial_step;  // per parameter; empty: 10 % of each bound range (local methods)

@@ -36,4 +36,10 @@ add_test(NAME study_driver_smoke_sweep
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study/study_cli.sh $<TARGET_FILE:study_cli> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_BINARY_DIR}/test-study)
 set_tests_properties(study_driver_smoke_sweep PROPERTIES LABELS study ENVIRONMENT OMP_NUM_THREADS=1)
-ringshear_add_tests(calibration calibration)
+ringshear_add_tests(calibration calibrator)
+# Synthetic recovery at smoke scale: targets at known friction, calibration from a distant start, kill -9
+# and rerun, sensitivity and report (about 3 minutes on 2 cores).
+add_test(NAME calibration_synthetic_recovery
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/calibration/recovery.sh $<TARGET_FILE:study_cli>
+                 $<TARGET_FILE:calibrate_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-recovery)
+set_tests_properties(calibration_synthetic_recovery PROPERTIES LABELS calibration)

@@ -65,6 +65,9 @@ struct PreparationConfig {
   // own). A calibration sets these to its base values, so that every parameter set it tries shears the
   // same prepared packing (common random numbers); the case's own friction takes over when shear starts.
   std::optional<double> ball_ball_mu, ball_ball_mu_r, ball_wall_mu, ball_wall_mu_r;
+  // The same for the deposition alone (the free fall, which has no rolling resistance): a calibration
+  // that shares only the deposited packing and consolidates it at the trial friction sets these.
+  std::optional<double> deposit_ball_ball_mu, deposit_ball_wall_mu;
 };
 
 struct ServoSettings {
@@ -122,5 +125,7 @@ struct RingShearConfig {
 // where set, and those settings cleared. Specimens and deposits are made from (and keyed by) this view, so
 // a case that prepares at mu = 0.6 and shears at mu = 0.4 shares its specimen with the case at mu = 0.6.
 RingShearConfig preparation_view(const RingShearConfig& c);
+// The configuration the deposition sees: preparation_view plus the deposit_* friction.
+RingShearConfig deposit_view(const RingShearConfig& c);
 
 }  // namespace dem::ringshear

@@ -117,6 +117,8 @@ void visit_fields(V& v, RingShearConfig& c) {
   v.optional_number("ball_ball_mu_r", c.preparation.ball_ball_mu_r, kNonNegative);
   v.optional_number("ball_wall_mu", c.preparation.ball_wall_mu, kNonNegative);
   v.optional_number("ball_wall_mu_r", c.preparation.ball_wall_mu_r, kNonNegative);
+  v.optional_number("deposit_ball_ball_mu", c.preparation.deposit_ball_ball_mu, kNonNegative);
+  v.optional_number("deposit_ball_wall_mu", c.preparation.deposit_ball_wall_mu, kNonNegative);
 
   v.section("servo");
   v.number("gain_factor", c.servo.gain_factor, 1.0, Range{0.0, 1.0, true, false});
@@ -418,7 +420,7 @@ std::string config_hash(const RingShearConfig& c) {
 }
 
 std::string deposit_key(const RingShearConfig& case_config) {
-  const RingShearConfig c = preparation_view(case_config);
+  const RingShearConfig c = deposit_view(case_config);
   return hex_hash(kPreparationVersion + filtered_toml(c, [](const std::string& s, const std::string& k) {
                     if (s == "case") return k == "seed";
                     if (s == "numerics") return k != "max_overlap_ratio";  // a guard of the shear phase only
@@ -519,6 +521,24 @@ RingShearConfig preparation_view(const RingShearConfig& c) {
   take(v.preparation.ball_ball_mu_r, v.contact.ball_ball.mu_r);
   take(v.preparation.ball_wall_mu, v.contact.ball_wall.mu);
   take(v.preparation.ball_wall_mu_r, v.contact.ball_wall.mu_r);
+  // a deposit friction equal to the friction of the later phases says nothing: drop it, so that the
+  // specimen key is that of the plain protocol
+  auto& p = v.preparation;
+  if (p.deposit_ball_ball_mu && *p.deposit_ball_ball_mu == v.contact.ball_ball.mu)
+    p.deposit_ball_ball_mu.reset();
+  if (p.deposit_ball_wall_mu && *p.deposit_ball_wall_mu == v.contact.ball_wall.mu)
+    p.deposit_ball_wall_mu.reset();
+  return v;
+}
+
+RingShearConfig deposit_view(const RingShearConfig& c) {
+  RingShearConfig v = preparation_view(c);
+  auto take = [](std::optional<double>& from, double& to) {
+    if (from) to = *from;
+    from.reset();
+  };
+  take(v.preparation.deposit_ball_ball_mu, v.contact.ball_ball.mu);
+  take(v.preparation.deposit_ball_wall_mu, v.contact.ball_wall.mu);
   return v;
 }
 

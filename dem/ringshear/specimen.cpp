@@ -151,7 +151,7 @@ Cell cell_for(World& w, const RingShearConfig& cfg, double top_z0) {
 }
 
 void ensure_deposit(const RingShearConfig& case_config, const std::string& cache_dir, const Hooks& hooks) {
-  const RingShearConfig cfg = preparation_view(case_config);
+  const RingShearConfig cfg = deposit_view(case_config);
   namespace fs = std::filesystem;
   fs::create_directories(cache_dir);
   const std::string dep_path = cache_dir + "/" + deposit_key(cfg) + ".deposit.ckpt";

@@ -154,3 +154,19 @@ TEST_CASE("fixed preparation friction: a case shearing at other friction shares 
   CHECK(dem::ringshear::config_hash(again) == dem::ringshear::config_hash(crn));
   CHECK(again.preparation.ball_ball_mu == 0.6);
 }
+
+TEST_CASE("fixed deposit friction: the deposited bed is shared, the specimen is consolidated at the case's",
+          "[ringshear][config]") {
+  using dem::ringshear::parse_overrides;
+  const std::string path = write_case("deposit_friction", "");
+  const auto base = read_config(path);  // mu = 0.6
+  const auto dep = read_config(
+      path, parse_overrides({"contact.ball_ball.mu=0.4", "preparation.deposit_ball_ball_mu=0.6"}));
+  CHECK(dem::ringshear::deposit_key(dep) == dem::ringshear::deposit_key(base));
+  CHECK(dem::ringshear::specimen_key(dep) != dem::ringshear::specimen_key(base));
+  CHECK(dem::ringshear::deposit_view(dep).contact.ball_ball.mu == 0.6);
+  CHECK(dem::ringshear::preparation_view(dep).contact.ball_ball.mu == 0.4);
+  // a deposit friction equal to the case's own changes nothing
+  const auto same = read_config(path, parse_overrides({"preparation.deposit_ball_ball_mu=0.6"}));
+  CHECK(dem::ringshear::specimen_key(same) == dem::ringshear::specimen_key(base));
+}

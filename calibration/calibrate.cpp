@@ -1,0 +1,218 @@
+#include "calibration/calibrate.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "dem/checkpoint.hpp"
+#include "dem/ringshear/config_toml.hpp"
+
+namespace calib {
+
+namespace {
+
+std::string g(double v) {
+  if (!std::isfinite(v)) return "";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.8g", v);
+  return b;
+}
+
+}  // namespace
+
+CalibrationResult run_calibration(Evaluator& ev) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Settings& s = ev.settings();
+  const std::size_t n = s.free.size();
+  std::vector<double> lo(n), hi(n), range(n);
+  CalibrationResult r;
+  for (std::size_t k = 0; k < n; ++k) {
+    lo[k] = s.free[k].lo;
+    hi[k] = s.free[k].hi;
+    range[k] = hi[k] - lo[k];
+    r.start.push_back(s.free[k].start);
+  }
+  auto to_p = [&](const std::vector<double>& u) {
+    std::vector<double> p(n);
+    for (std::size_t k = 0; k < n; ++k) p[k] = lo[k] + std::clamp(u[k], 0.0, 1.0) * range[k];
+    return p;
+  };
+  std::vector<double> u0(n);
+  for (std::size_t k = 0; k < n; ++k) u0[k] = (r.start[k] - lo[k]) / range[k];
+
+  // 0. the start itself (NLopt's BOBYQA moves a start closer than one initial step to a bound inwards,
+  //    so its first evaluation need not be the start)
+  const Evaluation first = ev.evaluate({r.start}, "start")[0];
+  r.J_start = first.J;
+  r.start_cases = first.case_ids;
+
+  // 1. optimise, in unit coordinates
+  const Objective f = [&](const std::vector<double>& u) { return ev.evaluate({to_p(u)}, "optimise")[0].J; };
+  const OptimizerResult o =
+      minimize(f, u0, std::vector<double>(n, 0.0), std::vector<double>(n, 1.0), s.optimizer);
+  r.termination = o.termination;
+  r.optimiser_evaluations = o.evaluations;
+  // the best evaluation seen (the optimiser's answer, looked up in the history)
+  r.J_best = std::numeric_limits<double>::infinity();
+  for (const Evaluation& e : ev.history())
+    if ((e.purpose == "optimise" || e.purpose == "start") && e.J < r.J_best) {
+      r.J_best = e.J;
+      r.best = e.p;
+      r.best_index = e.index;
+      r.y_best = e.y;
+      r.best_cases = e.case_ids;
+    }
+
+  const std::size_t m = ev.targets().targets.size();
+  if (s.sensitivity != "none") {
+    // 2. noise of every metric over replicate packings at the optimum (seed offsets 0 .. R-1; 0 is cached)
+    std::vector<int> seeds;
+    for (int k = 0; k < s.replicates; ++k) seeds.push_back(k);
+    const auto reps = ev.evaluate_seeds(r.best, seeds, "noise");
+    std::vector<std::vector<double>> rows;
+    for (const auto& e : reps)
+      if (e.ok) rows.push_back(e.y);
+    if (rows.size() >= 2)
+      r.noise = replicate_noise(rows);
+    else
+      r.warnings.push_back("fewer than two replicate packings finished: no noise estimate");
+
+    // 3. central differences at the optimum, all points in one batch
+    r.fd_step.resize(n);
+    for (std::size_t k = 0; k < n; ++k) r.fd_step[k] = s.fd_step * range[k];
+    const BatchFn batch = [&](const std::vector<std::vector<double>>& pts) {
+      std::vector<std::vector<double>> ys;
+      for (const auto& e : ev.evaluate(pts, "jacobian")) {
+        if (!e.ok) throw std::runtime_error("a central-difference case failed: " + e.failure);
+        ys.push_back(e.y);
+      }
+      return ys;
+    };
+    const Jacobian jac = central_jacobian(batch, r.best, r.fd_step, lo, hi);
+    r.jacobian = jac.J;
+    r.one_sided = jac.one_sided;
+    r.sensitivity = normalised_sensitivities(jac.J, r.best, r.y_best);
+    r.step_over_noise =
+        Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(n), std::nan(""));
+    std::vector<double> residual(m);
+    r.sigma_eff.resize(m);
+    for (std::size_t i = 0; i < m; ++i) {
+      const Target& t = ev.targets().targets[i];
+      const double sd = r.noise.sd.empty() ? 0.0 : r.noise.sd[i];
+      r.sigma_eff[i] = std::sqrt(t.sigma * t.sigma + (std::isfinite(sd) ? sd * sd : 0.0));
+      residual[i] = r.y_best[i] - t.value;
+      for (std::size_t k = 0; k < n; ++k)
+        if (sd > 0)
+          r.step_over_noise(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) =
+              std::abs(jac.J(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) * r.fd_step[k]) / sd;
+    }
+    r.uncertainty = gauss_newton_uncertainty(jac.J, r.sigma_eff, residual);
+    std::vector<std::string> names;
+    for (const auto& fp : s.free) names.push_back(fp.name());
+    for (const auto& w : identifiability_warnings(names, r.best, lo, hi, r.uncertainty))
+      r.warnings.push_back(w);
+    for (std::size_t k = 0; k < n; ++k) {
+      double best_ratio = 0;
+      for (std::size_t i = 0; i < m; ++i) {
+        const double x = r.step_over_noise(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k));
+        if (std::isfinite(x)) best_ratio = std::max(best_ratio, x);
+      }
+      if (!r.noise.sd.empty() && best_ratio < 2.0)
+        r.warnings.push_back(names[k] + ": the central-difference step " + g(r.fd_step[k]) +
+                             " changes no target by more than twice its replicate noise (largest ratio " +
+                             g(best_ratio) + "): its sensitivities are noise-dominated; raise fd_step");
+    }
+  }
+  if (s.sensitivity == "morris") {
+    MorrisOptions mo;
+    mo.levels = s.morris_levels;
+    mo.trajectories = s.morris_trajectories;
+    const auto design = morris_design(static_cast<int>(n), mo);
+    std::vector<std::vector<double>> pts;
+    for (const auto& u : design) pts.push_back(scale_to_bounds(u, lo, hi));
+    const auto evs = ev.evaluate(pts, "morris");
+    r.morris_outputs.push_back("J");
+    for (const Target& t : ev.targets().targets) r.morris_outputs.push_back(t.c.label() + ":" + t.metric);
+    for (std::size_t out = 0; out < r.morris_outputs.size(); ++out) {
+      std::vector<double> y;
+      for (const auto& e : evs) {
+        if (!e.ok) throw std::runtime_error("a Morris case failed: " + e.failure);
+        y.push_back(out == 0 ? e.J : e.y[out - 1]);
+      }
+      r.morris.push_back(morris_analyze(design, y, static_cast<int>(n), mo));
+    }
+    r.morris_trajectories = mo.trajectories;
+  }
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.simulations = ev.simulations();
+  return r;
+}
+
+void write_result_tables(const Evaluator& ev, const CalibrationResult& r, const std::string& dir) {
+  const Settings& s = ev.settings();
+  const auto& T = ev.targets().targets;
+  const std::size_t n = s.free.size();
+  std::string p = "key,name,lo,hi,start,best,std_error\n";
+  for (std::size_t k = 0; k < n; ++k) {
+    const double se = r.uncertainty.std_error.size() > k ? r.uncertainty.std_error[k] : std::nan("");
+    p += s.free[k].key + "," + s.free[k].name() + "," + g(s.free[k].lo) + "," + g(s.free[k].hi) + "," +
+         g(r.start[k]) + "," + g(r.best[k]) + "," + g(se) + "\n";
+  }
+  dem::write_file_atomic(dir + "/parameters.csv", p);
+  std::string f = "line,case,metric,target,sigma,simulated,residual,normalised_residual,noise_sd\n";
+  for (std::size_t i = 0; i < T.size(); ++i) {
+    const double y = r.y_best.size() > i ? r.y_best[i] : std::nan("");
+    const double sd = r.noise.sd.size() > i ? r.noise.sd[i] : std::nan("");
+    f += std::to_string(T[i].line) + "," + T[i].c.label() + "," + T[i].metric + "," + g(T[i].value) + "," +
+         g(T[i].sigma) + "," + g(y) + "," + g(y - T[i].value) + "," + g((y - T[i].value) / T[i].sigma) + "," +
+         g(sd) + "\n";
+  }
+  dem::write_file_atomic(dir + "/fit.csv", f);
+  if (r.jacobian.size() > 0) {
+    std::string t = "case,metric,parameter,dy_dp,normalised,step,step_over_noise,one_sided\n";
+    for (std::size_t i = 0; i < T.size(); ++i)
+      for (std::size_t k = 0; k < n; ++k) {
+        const auto I = static_cast<Eigen::Index>(i), K = static_cast<Eigen::Index>(k);
+        t += T[i].c.label() + "," + T[i].metric + "," + s.free[k].name() + "," + g(r.jacobian(I, K)) + "," +
+             g(r.sensitivity(I, K)) + "," + g(r.fd_step[k]) + "," + g(r.step_over_noise(I, K)) + "," +
+             (r.one_sided[k] ? "1" : "0") + "\n";
+      }
+    dem::write_file_atomic(dir + "/sensitivity.csv", t);
+    std::string c = "parameter";
+    for (std::size_t k = 0; k < n; ++k) c += "," + s.free[k].name();
+    c += "\n";
+    for (std::size_t a = 0; a < n; ++a) {
+      c += s.free[a].name();
+      for (std::size_t b = 0; b < n; ++b)
+        c += "," + g(r.uncertainty.correlation(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)));
+      c += "\n";
+    }
+    dem::write_file_atomic(dir + "/correlation.csv", c);
+  }
+  if (!r.morris.empty()) {
+    std::string mo = "output,parameter,mu,mu_star,sigma,mu_star_se\n";
+    for (std::size_t o = 0; o < r.morris.size(); ++o)
+      for (std::size_t k = 0; k < n; ++k)
+        mo += r.morris_outputs[o] + "," + s.free[k].name() + "," + g(r.morris[o].mu[k]) + "," +
+              g(r.morris[o].mu_star[k]) + "," + g(r.morris[o].sigma[k]) + "," + g(r.morris[o].mu_star_se[k]) +
+              "\n";
+    dem::write_file_atomic(dir + "/morris.csv", mo);
+  }
+  std::string res = "key,value\nJ_start," + g(r.J_start) + "\nJ_best," + g(r.J_best) + "\nbest_eval," +
+                    std::to_string(r.best_index) + "\ntermination," + r.termination +
+                    "\noptimiser_evaluations," + std::to_string(r.optimiser_evaluations) + "\nsimulations," +
+                    std::to_string(r.simulations) + "\nwall_s," + g(r.wall_s) + "\n";
+  auto join = [](const std::vector<std::string>& v) {
+    std::string o;
+    for (const auto& x : v) o += (o.empty() ? "" : ";") + x;
+    return o;
+  };
+  res += "start_cases," + join(r.start_cases) + "\nbest_cases," + join(r.best_cases) + "\n";
+  dem::write_file_atomic(dir + "/result.csv", res);
+  std::string w;
+  for (const auto& x : r.warnings) w += x + "\n";
+  dem::write_file_atomic(dir + "/warnings.txt", w);
+}
+
+}  // namespace calib

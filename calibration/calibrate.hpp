@@ -1,0 +1,49 @@
+// The calibration procedure: optimise J(p) from the start (NLopt, in unit coordinates over the bounds),
+// then at the optimum the noise of every metric from replicate packings, local sensitivities by central
+// differences, the Gauss-Newton covariance and its warnings, and, on request, Morris screening over the
+// bounds. Every simulation goes through the Evaluator (cached, parallel, resumable).
+#pragma once
+
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+#include "calibration/morris.hpp"
+#include "calibration/objective.hpp"
+#include "calibration/sensitivity.hpp"
+
+namespace calib {
+
+struct CalibrationResult {
+  std::vector<double> start, best;
+  double J_start = 0, J_best = 0;
+  std::string termination;
+  int optimiser_evaluations = 0;
+  int best_index = 0;                                // evaluation index of the best point
+  std::vector<std::string> start_cases, best_cases;  // case ids (per target case) of the start and the best
+  // at the optimum (empty when sensitivity = none)
+  std::vector<double> y_best;   // per target
+  Noise noise;                  // per target, over the replicate packings
+  Eigen::MatrixXd jacobian;     // targets x parameters, physical units
+  std::vector<double> fd_step;  // per parameter
+  std::vector<bool> one_sided;
+  Eigen::MatrixXd sensitivity;      // normalised: dy/dp * p/y
+  Eigen::MatrixXd step_over_noise;  // |J h| / noise sd per entry: > 2 means the step is above the noise
+  Uncertainty uncertainty;          // with sigma_eff = sqrt(sigma_target² + noise²)
+  std::vector<double> sigma_eff;
+  std::vector<std::string> warnings;
+  // Morris (sensitivity = morris): per output (J first, then every target) per parameter
+  std::vector<std::string> morris_outputs;
+  std::vector<MorrisResult> morris;
+  int morris_trajectories = 0;
+  double wall_s = 0;
+  int simulations = 0;
+};
+
+CalibrationResult run_calibration(Evaluator& ev);
+
+// Writes the result tables into dir (parameters.csv, fit.csv, sensitivity.csv, correlation.csv,
+// morris.csv, result.csv), atomically.
+void write_result_tables(const Evaluator& ev, const CalibrationResult& r, const std::string& dir);
+
+}  // namespace calib

@@ -1,0 +1,235 @@
+// calibrate: fit contact parameters to target peak/residual strengths (issue #5).
+//   calibrate --target targets/quick.csv [--base sweeps/quick_base.toml] [--free key=lo:hi[:start]]...
+//             [--config calib.toml] [--algorithm bobyqa] [--max-evals N] [--sensitivity local|morris|none]
+//   calibrate targets --study runs/quick --out targets/quick.csv [--metrics peak_q_kPa,residual_q_kPa]
+// Results in runs/calibration-<targets>/ (evaluations.csv and the result tables), the report in
+// reports/calibration-<targets>.md.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <iostream>
+#include <mutex>
+
+#include "calibration/calibrate.hpp"
+#include "calibration/make_targets.hpp"
+#include "calibration/report.hpp"
+#include "dem/checkpoint.hpp"
+#include "dem/ringshear/provenance.hpp"
+#include "dem/scene/toml_input.hpp"
+
+#ifdef RINGSHEAR_HAVE_MPI
+#include <mpi.h>
+#endif
+
+namespace {
+
+bool launched_by_mpirun() {
+  return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK");
+}
+
+std::string csv_cell(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string o = "\"";
+  for (char ch : s) o += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return o + "\"";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"calibrate: fit ring-shear contact parameters to target strengths (NLopt)"};
+  std::string command;
+  for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(i ? argv[i] : "calibrate");
+
+  calib::Settings s;
+  std::string targets, base, config;
+  std::vector<std::string> frees, sets;
+  std::string algorithm, sensitivity;
+  int max_evals = 0, starts = 0, replicates = 0, trajectories = 0;
+  double max_seconds = -1, xtol = -1, step = -1, fd = -1;
+  bool dry = false, quiet = false;
+  std::string packing;
+  study::RunOptions ro;
+  app.add_option("--target", targets, "targets CSV (format: targets/README.md)");
+  app.add_option("--base", base, "base case file (default sweeps/paper.toml)");
+  app.add_option("--config", config, "calibration TOML (see calibration/setup.hpp); flags override it");
+  app.add_option(
+      "--free", frees,
+      "free parameter key=lo:hi[:start] (repeatable; default mu=0.2:1.0 and mu_r=0:0.7 ball-ball)");
+  app.add_option("--set", sets, "override a config key in every case (repeatable)");
+  app.add_option("--algorithm", algorithm, "bobyqa (default), neldermead, cobyla, direct_l, crs2");
+  app.add_option("--max-evals", max_evals, "optimiser evaluations (default 200)");
+  app.add_option("--starts", starts, "multi-start: local runs from quasi-random starts (default 1)");
+  app.add_option("--max-seconds", max_seconds, "stop the optimiser after this wall time");
+  app.add_option("--xtol", xtol, "stop when a step is below this fraction of every range (default 0.01)");
+  app.add_option("--initial-step", step, "first step, fraction of every range (default 0.25)");
+  app.add_option("--sensitivity", sensitivity, "local (default), morris, none");
+  app.add_option("--replicates", replicates, "packings for the noise at the optimum (default 3)");
+  app.add_option("--fd-step", fd, "central-difference step, fraction of every range (default 0.1)");
+  app.add_option("--morris-trajectories", trajectories, "Morris trajectories (default 10)");
+  app.add_option("--packing", packing,
+                 "what every parameter set shares: deposit (default; consolidated at its own friction), "
+                 "specimen (fastest; friction switched when shear starts) or own (nothing)");
+  app.add_option("--out", s.out_dir, "results directory (default runs/calibration-<targets>)");
+  app.add_option("--cache", ro.cache_dir, "prepared-specimen cache (default OUT/specimens)");
+  app.add_option("--report-dir", s.report_dir, "where the report goes (default reports)");
+  app.add_option("--jobs", ro.jobs, "cases at a time (default: fill the cores)");
+  app.add_option("--threads", ro.threads, "OpenMP threads per case (default: cores / jobs)");
+  app.add_flag("--dry-run", dry, "check the inputs, print the cases and stop");
+  app.add_flag("--quiet", quiet, "no progress lines");
+
+  calib::MakeTargetsOptions mt;
+  std::string mt_out, mt_metrics;
+  auto* tg = app.add_subcommand("targets", "write a targets file from a finished study (simulated targets)");
+  tg->add_option("--study", mt.study_dir, "study directory, e.g. runs/quick")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  tg->add_option("--out", mt_out, "targets CSV to write")->required();
+  tg->add_option("--metrics", mt_metrics, "comma-separated metrics (default peak_q_kPa,residual_q_kPa)");
+  tg->add_option("--sigma-rel", mt.sigma_rel, "sigma as a fraction of |value| (default 0.05)");
+  tg->add_option("--only", mt.only, "keep cases whose label contains this, e.g. HR");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    if (*tg) {
+      if (!mt_metrics.empty()) {
+        mt.metrics.clear();
+        std::stringstream ss(mt_metrics);
+        for (std::string m; std::getline(ss, m, ',');) mt.metrics.push_back(m);
+      }
+      mt.command = command;
+      const std::string text = calib::make_targets(mt);
+      if (auto parent = std::filesystem::path(mt_out).parent_path(); !parent.empty())
+        std::filesystem::create_directories(parent);
+      dem::write_file_atomic(mt_out, text);
+      const auto check = calib::read_targets(mt_out);  // what we wrote must read back
+      std::printf("targets: %s (%zu rows)\n", mt_out.c_str(), check.targets.size());
+      return 0;
+    }
+
+    if (!config.empty()) calib::read_settings_file(config, s);
+    if (!targets.empty()) s.targets_file = targets;
+    if (!base.empty()) s.base_file = base;
+    if (!frees.empty()) {
+      s.free.clear();
+      for (const auto& f : frees) s.free.push_back(calib::parse_free(f));
+    }
+    for (auto& o : dem::ringshear::parse_overrides(sets)) s.set.push_back(o);
+    if (!algorithm.empty()) s.optimizer.algorithm = algorithm;
+    if (max_evals > 0) s.optimizer.max_evaluations = max_evals;
+    if (starts > 0) s.optimizer.starts = starts;
+    if (max_seconds >= 0) s.optimizer.max_seconds = max_seconds;
+    if (xtol > 0) s.xtol = xtol;
+    if (step > 0) s.initial_step = step;
+    if (!sensitivity.empty()) s.sensitivity = sensitivity;
+    if (replicates > 0) s.replicates = replicates;
+    if (fd > 0) s.fd_step = fd;
+    if (trajectories > 0) s.morris_trajectories = trajectories;
+    if (!packing.empty()) s.packing = packing;
+    calib::finish_settings(s);
+    calib::TargetSet ts = calib::read_targets(s.targets_file);  // before anything runs
+
+    bool mpi = false;
+    int rank = 0;
+#ifdef RINGSHEAR_HAVE_MPI
+    if (launched_by_mpirun() && !dry) {
+      MPI_Init(&argc, &argv);
+      MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+      mpi = true;
+    }
+#endif
+    const bool tty = isatty(STDERR_FILENO) && !quiet;
+    std::mutex out;
+    bool status_shown = false;
+    ro.out_root = s.out_dir;
+    ro.quiet = quiet;
+    if (tty && rank == 0)
+      ro.status = [&](const std::string& line) {
+        std::lock_guard<std::mutex> lock(out);
+        std::fprintf(stderr, "\r\033[K%s", line.substr(0, 150).c_str());
+        status_shown = true;
+      };
+    calib::Evaluator ev(s, ts, ro, mpi);
+    ev.write_files = rank == 0;
+    ev.log = [&](const std::string& line) {
+      if (rank != 0) return;
+      std::lock_guard<std::mutex> lock(out);
+      if (status_shown) std::fprintf(stderr, "\r\033[K");
+      status_shown = false;
+      std::printf("%s\n", line.c_str());
+      std::fflush(stdout);
+    };
+    const auto& fs = ev.settings();
+    if (rank == 0) {
+      std::printf("calibration %s: %zu targets in %zu cases (%s), base %s\n", fs.name.c_str(),
+                  ts.targets.size(), ev.cases().size(), fs.targets_file.c_str(), fs.base_file.c_str());
+      for (const auto& f : fs.free)
+        std::printf("  free %-24s [%g, %g] start %g\n", f.key.c_str(), f.lo, f.hi, f.start);
+      for (const auto& n : ev.notes()) std::printf("  note: %s\n", n.c_str());
+      std::printf(
+          "  optimiser %s, at most %d evaluations, xtol %g of each range, first step %g; sensitivity %s\n",
+          fs.optimizer.algorithm.c_str(), fs.optimizer.max_evaluations, fs.xtol, fs.initial_step,
+          fs.sensitivity.c_str());
+      std::fflush(stdout);
+    }
+    if (dry) {
+      for (std::size_t c = 0; c < ev.cases().size(); ++c) {
+        std::vector<double> p;
+        for (const auto& f : fs.free) p.push_back(f.start);
+        const auto cfg = ev.case_config(c, p, 0);
+        std::printf("  case %s: config %s, specimen %s\n", ev.cases()[c].label().c_str(),
+                    dem::ringshear::config_hash(cfg).c_str(), dem::ringshear::specimen_key(cfg).c_str());
+      }
+      return 0;
+    }
+    std::filesystem::create_directories(fs.out_dir);
+    if (rank == 0) {
+      const std::time_t t = std::time(nullptr);
+      char when[64];
+      std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+      std::string meta =
+          "key,value\nname," + fs.name + "\ncommand," + csv_cell(command) + "\ncommit," +
+          dem::ringshear::git_commit() + "\ncreated," + when + "\ntargets_file," + csv_cell(fs.targets_file) +
+          "\nbase_file," + csv_cell(fs.base_file) + "\nconfig_file," + csv_cell(fs.config_file) +
+          "\nalgorithm," + fs.optimizer.algorithm + "\nmax_evaluations," +
+          std::to_string(fs.optimizer.max_evaluations) + "\nstarts," + std::to_string(fs.optimizer.starts) +
+          "\nxtol," + std::to_string(fs.xtol) + "\ninitial_step," + std::to_string(fs.initial_step) +
+          "\nsensitivity," + fs.sensitivity + "\nreplicates," + std::to_string(fs.replicates) + "\nfd_step," +
+          std::to_string(fs.fd_step) + "\nmorris_trajectories," + std::to_string(fs.morris_trajectories) +
+          "\nmorris_levels," + std::to_string(fs.morris_levels) + "\npacking," + fs.packing + "\n";
+      for (const auto& o : fs.set) meta += "set," + csv_cell(o.key + "=" + o.value) + "\n";
+      for (const auto& n : ev.notes()) meta += "note," + csv_cell(n) + "\n";
+      dem::write_file_atomic(fs.out_dir + "/calibration.csv", meta);
+    }
+    const calib::CalibrationResult r = calib::run_calibration(ev);
+    if (rank == 0) {
+      calib::write_result_tables(ev, r, fs.out_dir);
+      std::printf("best (eval %d, J = %.6g, %s):", r.best_index, r.J_best, r.termination.c_str());
+      for (std::size_t k = 0; k < fs.free.size(); ++k) {
+        std::printf(" %s = %.6g", fs.free[k].name().c_str(), r.best[k]);
+        if (r.uncertainty.std_error.size() > k) std::printf(" +- %.3g", r.uncertainty.std_error[k]);
+      }
+      std::printf("\n%d simulations, %.0f s wall\n", r.simulations, r.wall_s);
+      for (const auto& w : r.warnings) std::printf("warning: %s\n", w.c_str());
+      std::string warnings;
+      std::filesystem::create_directories(fs.report_dir);
+      const std::string report = fs.report_dir + "/calibration-" + fs.name + ".md";
+      calib::write_calibration_report(fs.out_dir, report, &warnings);
+      if (!warnings.empty()) std::fprintf(stderr, "%s", warnings.c_str());
+      std::printf("report: %s\n", report.c_str());
+    }
+#ifdef RINGSHEAR_HAVE_MPI
+    if (mpi) MPI_Finalize();
+#endif
+    return 0;
+  } catch (const dem::input::InputError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+}

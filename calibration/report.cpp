@@ -1,0 +1,452 @@
+// The calibration report: loading the calibration directory, the summary, warnings, tolerances and
+// provenance sections, and the assembly (figures: report_figures.cpp; tables: report_tables.cpp).
+#include "calibration/report.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "calibration/report_sections.hpp"
+#include "dem/checkpoint.hpp"
+#include "dem/ringshear/provenance.hpp"
+#include "study/report_sections.hpp"
+
+namespace calib {
+
+namespace fs = std::filesystem;
+using study::detail::md_header;
+using study::detail::md_row;
+
+namespace report_detail {
+
+const std::vector<std::string>& section_headings() {
+  static const std::vector<std::string> h{"## 1. Summary",
+                                          "## 2. Objective and parameters against the evaluation",
+                                          "## 3. Parameters",
+                                          "## 4. Fit at the best point",
+                                          "## 5. Curves of the fitted cases",
+                                          "## 6. Local sensitivity",
+                                          "## 7. Correlation and standard errors",
+                                          "## 8. Morris screening",
+                                          "## 9. Warnings",
+                                          "## 10. How the tolerances were chosen",
+                                          "## 11. Provenance"};
+  return h;
+}
+
+std::string num(double v, int digits) {
+  return study::fmt_num(v, digits);
+}
+
+std::string code(const std::string& s) {
+  return s.empty() ? "—" : "`" + s + "`";
+}
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  if (s.empty()) return out;
+  std::string cur;
+  for (char ch : s) {
+    if (ch == sep) {
+      out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += ch;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+std::string case_label(const std::string& case_id) {
+  const auto dash = case_id.rfind('-');
+  return dash == std::string::npos ? case_id : case_id.substr(0, dash);
+}
+
+std::vector<std::string> CalibData::all(const std::string& key) const {
+  std::vector<std::string> v;
+  for (const auto& [k, x] : meta.items)
+    if (k == key) v.push_back(x);
+  return v;
+}
+
+std::vector<std::size_t> CalibData::optimiser_rows() const {
+  std::vector<std::size_t> rows;
+  for (std::size_t r = 0; r < evals.rows.size(); ++r) {
+    const std::string& p = evals.cell(r, "purpose");
+    if (p == "start" || p == "optimise") rows.push_back(r);
+  }
+  return rows;
+}
+
+namespace {
+
+std::string required(const std::string& dir, const std::string& file) {
+  const std::string path = (fs::path(dir) / file).string();
+  if (!fs::is_regular_file(path))
+    throw std::runtime_error("calibration report: required file " + path + " is missing");
+  return path;
+}
+
+// An optional table: empty when absent; a warning when present but unreadable.
+bool optional_table(const std::string& dir, const std::string& file, study::CsvTable& t,
+                    std::vector<std::string>& warnings) {
+  const std::string path = (fs::path(dir) / file).string();
+  if (!fs::is_regular_file(path)) return false;
+  try {
+    t = study::read_csv(path);
+    return !t.header.empty();
+  } catch (const std::exception& e) {
+    warnings.push_back(file + " could not be read: " + e.what());
+    return false;
+  }
+}
+
+}  // namespace
+
+CalibData load_calibration(const std::string& dir, std::vector<std::string>& warnings) {
+  CalibData d;
+  d.dir = dir;
+  d.meta = study::read_key_values(required(dir, "calibration.csv"));
+  d.evals = study::read_csv(required(dir, "evaluations.csv"));
+  d.result = study::read_key_values(required(dir, "result.csv"));
+  d.name = d.meta.get("name", fs::path(dir).filename().string());
+
+  const auto& h = d.evals.header;
+  const int so = d.evals.column("seed_offset"), jc = d.evals.column("J"), wc = d.evals.column("wall_s");
+  if (so < 0 || jc < 0 || jc < so)
+    throw std::runtime_error("calibration report: " + (fs::path(dir) / "evaluations.csv").string() +
+                             " has no eval,purpose,seed_offset,...,J header");
+  for (int k = so + 1; k < jc; ++k) d.free_keys.push_back(h[static_cast<std::size_t>(k)]);
+  if (wc >= 0)
+    for (std::size_t k = static_cast<std::size_t>(wc) + 1; k < h.size(); ++k) d.outputs.push_back(h[k]);
+
+  study::CsvTable p;
+  d.have_params = optional_table(dir, "parameters.csv", p, warnings) && p.has("key");
+  if (d.have_params) {
+    for (std::size_t r = 0; r < p.rows.size(); ++r)
+      d.params.push_back({p.cell(r, "key"), p.cell(r, "name").empty() ? p.cell(r, "key") : p.cell(r, "name"),
+                          p.number(r, "lo"), p.number(r, "hi"), p.number(r, "start"), p.number(r, "best"),
+                          p.number(r, "std_error")});
+  } else {
+    const double nan = std::nan("");
+    for (const auto& k : d.free_keys) d.params.push_back({k, k, nan, nan, nan, nan, nan});
+  }
+  d.have_fit = optional_table(dir, "fit.csv", d.fit, warnings);
+  d.have_sens = optional_table(dir, "sensitivity.csv", d.sens, warnings);
+  d.have_corr = optional_table(dir, "correlation.csv", d.corr, warnings);
+  d.have_morris = optional_table(dir, "morris.csv", d.morris, warnings);
+  const std::string sens = d.sensitivity();
+  if (sens != "none" && sens != "?") {
+    if (!d.have_sens) warnings.push_back("sensitivity = " + sens + " but sensitivity.csv is missing");
+    if (!d.have_corr) warnings.push_back("sensitivity = " + sens + " but correlation.csv is missing");
+  }
+  if (sens == "morris" && !d.have_morris)
+    warnings.push_back("sensitivity = morris but morris.csv is missing");
+  if (!d.have_params) warnings.push_back("parameters.csv is missing: bounds, start and best not known");
+  if (!d.have_fit) warnings.push_back("fit.csv is missing: no fit table");
+
+  const fs::path wf = fs::path(dir) / "warnings.txt";
+  if (fs::is_regular_file(wf)) {
+    d.have_warnings_file = true;
+    std::istringstream in(study::read_text(wf.string()));
+    std::string line;
+    while (std::getline(in, line)) {
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      if (line.find_first_not_of(" \t") != std::string::npos) d.calib_warnings.push_back(line);
+    }
+  }
+  return d;
+}
+
+namespace {
+
+std::string seconds(double s) {
+  if (!std::isfinite(s)) return "unknown";
+  if (s < 120) return fmt::format("{:.3g} s", s);
+  if (s < 7200) return fmt::format("{:.0f} s ({:.1f} min)", s, s / 60.0);
+  return fmt::format("{:.0f} s ({:.2f} h)", s, s / 3600.0);
+}
+
+std::string param_list(const CalibData& d) {
+  std::string o;
+  for (const auto& p : d.params) {
+    o += o.empty() ? "" : ", ";
+    o += fmt::format("`{}`", p.name);
+    if (p.name != p.key) o += fmt::format(" (`{}`)", p.key);
+    if (std::isfinite(p.lo) && std::isfinite(p.hi)) o += fmt::format(" in [{}, {}]", num(p.lo), num(p.hi));
+  }
+  return o.empty() ? "none" : o;
+}
+
+}  // namespace
+
+std::string section_summary(const CalibData& d) {
+  const auto& r = d.result;
+  std::map<std::string, int> by_purpose;
+  for (std::size_t k = 0; k < d.evals.rows.size(); ++k) ++by_purpose[d.evals.cell(k, "purpose")];
+  std::set<std::string> cases;
+  for (const auto& o : d.outputs) cases.insert(o.substr(0, o.rfind(':')));
+  std::string purposes;
+  for (const char* p : {"start", "optimise", "noise", "jacobian", "morris"})
+    if (by_purpose.count(p))
+      purposes += fmt::format("{}{} {}", purposes.empty() ? "" : ", ", by_purpose[p], p);
+  for (const auto& [p, n] : by_purpose)
+    if (p != "start" && p != "optimise" && p != "noise" && p != "jacobian" && p != "morris")
+      purposes += fmt::format(", {} {}", n, p);
+
+  std::string o = fmt::format("# Calibration `{}`\n\n{}\n\n", d.name, section_headings()[0]);
+  std::string base = code(d.meta.get("base_file"));
+  if (!d.meta.get("config_file").empty()) base += " with the settings of " + code(d.meta.get("config_file"));
+  const auto sets = d.all("set");
+  if (!sets.empty()) {
+    std::string s;
+    for (const auto& x : sets) s += (s.empty() ? "" : ", ") + code(x);
+    base += " and the overrides " + s;
+  }
+  std::string best;
+  for (const auto& p : d.params) {
+    if (!std::isfinite(p.best)) continue;
+    best += fmt::format("{}{} = {}", best.empty() ? "" : ", ", p.name, num(p.best));
+    if (std::isfinite(p.std_error)) best += fmt::format(" ± {}", num(p.std_error, 3));
+  }
+  o += fmt::format(
+      "Calibration of {} free contact parameter{} ({}) of the DEM ring-shear model against the {} target "
+      "value{} ({} case{}) of {}, starting from the base configuration {}. The objective is "
+      "J = Σ ((y_i − t_i)/σ_i)² over the targets (simulated metric y_i, target t_i, its uncertainty σ_i). "
+      "The optimiser `{}` (at most {} evaluations, {} start{}) worked in unit coordinates over the bounds; "
+      "{} evaluations were made ({}), running {} simulations (the others were found in the cache) in a wall "
+      "time of {}. J went from {} at the start to {} at evaluation {} (termination: `{}`, {} optimiser "
+      "evaluations){}. Sensitivity analysis: `{}`.\n\n",
+      d.params.size(), d.params.size() == 1 ? "" : "s", param_list(d), d.outputs.size(),
+      d.outputs.size() == 1 ? "" : "s", cases.size(), cases.size() == 1 ? "" : "s",
+      code(d.meta.get("targets_file")), base, d.meta.get("algorithm", "?"),
+      d.meta.get("max_evaluations", "?"), d.meta.get("starts", "?"), d.meta.get("starts") == "1" ? "" : "s",
+      d.evals.rows.size(), purposes.empty() ? "none" : purposes, r.get("simulations", "?"),
+      seconds(r.number("wall_s")), num(r.number("J_start")), num(r.number("J_best")), r.get("best_eval", "?"),
+      r.get("termination", "?"), r.get("optimiser_evaluations", "?"),
+      best.empty() ? "" : "; best point " + best, d.sensitivity());
+  return o;
+}
+
+std::string section_warnings(const CalibData& d, const std::vector<std::string>& report_warnings) {
+  std::string o = section_headings()[8] + "\n\n";
+  if (!d.have_warnings_file) {
+    o += "The calibration directory has no warnings.txt (written by a calibrate older than the report): the "
+         "procedure's own warnings (identifiability, noise-dominated steps) are not known here; see the "
+         "calibrate console output.\n\n";
+  } else if (d.calib_warnings.empty()) {
+    o += "The calibration reported no warnings (warnings.txt is empty).\n\n";
+  } else {
+    o += "From the calibration (warnings.txt):\n\n";
+    for (const auto& w : d.calib_warnings) o += "- " + w + "\n";
+    o += "\n";
+  }
+  if (report_warnings.empty()) return o + "The report itself raised no warnings.\n\n";
+  o += "From this report (missing files, figures not drawn):\n\n";
+  for (const auto& w : report_warnings) o += "- " + w + "\n";
+  return o + "\n";
+}
+
+std::string section_tolerances(const CalibData& d) {
+  const auto& m = d.meta;
+  std::string o = section_headings()[9] + "\n\n";
+  const double xtol = m.number("xtol"), step = m.number("initial_step"), fd = m.number("fd_step");
+  auto pct = [](double f) {
+    return std::isfinite(f) ? fmt::format("{:.3g} %", 100.0 * f) : std::string("?");
+  };
+  o += fmt::format(
+      "The optimiser (`{}`) works in unit coordinates u = (p − lo)/(hi − lo) over the bounds, so every "
+      "tolerance is a fraction of each parameter's range. It stops when a step changes every u by less than "
+      "xtol = {} ({} of each range) or after {} evaluations. Its first step is large, initial_step = {} ({} "
+      "of each range), so that the first moves change the metrics well beyond the noise of the objective "
+      "(each J comes from DEM runs on random packings) instead of following it. ",
+      m.get("algorithm", "?"), num(xtol), pct(xtol), m.get("max_evaluations", "?"), num(step), pct(step));
+  o += fmt::format(
+      "The local sensitivities at the best point are central differences with steps fd_step = {} ({} of "
+      "each range); each step is checked against the replicate noise of the metrics from {} replicate "
+      "packings: step_over_noise = |∂y/∂p · h| / sd_noise must exceed 2, else the derivative is "
+      "noise-dominated and the report warns. Common random numbers: {}.\n\n",
+      num(fd), pct(fd), m.get("replicates", "?"),
+      m.get("common_packing") == "1"
+          ? "on (every parameter set shears the same packings, so differences in J are not packing noise)"
+      : m.get("common_packing") == "0" ? "off"
+                                       : "unknown");
+  if (d.have_sens && d.sens.has("step_over_noise")) {
+    // per parameter, the largest ratio over the targets
+    std::vector<std::string> names;
+    std::map<std::string, double> best;
+    for (std::size_t r = 0; r < d.sens.rows.size(); ++r) {
+      const std::string& p = d.sens.cell(r, "parameter");
+      const double x = d.sens.number(r, "step_over_noise");
+      if (!best.count(p)) {
+        names.push_back(p);
+        best[p] = std::nan("");
+      }
+      if (std::isfinite(x) && !(x <= best[p])) best[p] = x;
+    }
+    std::string s;
+    for (const auto& p : names)
+      s += fmt::format("{}`{}` {}{}", s.empty() ? "" : ", ", p, num(best[p], 3),
+                       std::isfinite(best[p]) && best[p] < 2.0 ? " (below 2)" : "");
+    o += "Largest step_over_noise over the targets, per parameter: " + s + ".\n\n";
+  } else {
+    o += "The step-over-noise check was not computed (no sensitivity.csv).\n\n";
+  }
+  const auto notes = d.all("note");
+  if (notes.empty()) return o + "Notes of the calibration: none.\n\n";
+  o += "Notes of the calibration (calibration.csv):\n\n";
+  for (const auto& n : notes) o += "- " + n + "\n";
+  return o + "\n";
+}
+
+namespace {
+
+struct TargetsFile {
+  bool found = false;
+  std::vector<std::string> comments;  // the '#' lines, without '#'
+  std::vector<std::string> sources;   // distinct values of the source column, in order
+};
+
+TargetsFile read_targets_file(const std::string& path) {
+  TargetsFile t;
+  if (path.empty() || !fs::is_regular_file(path)) return t;
+  try {
+    std::istringstream in(study::read_text(path));
+    std::string line, body;
+    while (std::getline(in, line)) {
+      const auto first = line.find_first_not_of(" \t");
+      if (first != std::string::npos && line[first] == '#') {
+        std::string c = line.substr(first + 1);
+        if (!c.empty() && c.back() == '\r') c.pop_back();
+        t.comments.push_back(
+            c.substr(c.find_first_not_of(' ') == std::string::npos ? c.size() : c.find_first_not_of(' ')));
+      } else {
+        body += line + "\n";
+      }
+    }
+    const auto recs = study::parse_csv(body);
+    if (!recs.empty()) {
+      const auto& h = recs[0];
+      const auto it = std::find(h.begin(), h.end(), "source");
+      if (it != h.end()) {
+        const auto col = static_cast<std::size_t>(it - h.begin());
+        for (std::size_t r = 1; r < recs.size(); ++r)
+          if (col < recs[r].size() && !recs[r][col].empty() &&
+              std::find(t.sources.begin(), t.sources.end(), recs[r][col]) == t.sources.end())
+            t.sources.push_back(recs[r][col]);
+      }
+    }
+    t.found = true;
+  } catch (const std::exception&) {
+    t.found = false;
+  }
+  return t;
+}
+
+}  // namespace
+
+std::string section_provenance(const CalibData& d) {
+  const auto& m = d.meta;
+  std::string o = section_headings()[10] + "\n\n";
+  o += md_header({"", "value"});
+  o += md_row({"command", code(m.get("command"))});
+  o += md_row({"calibration commit", code(m.get("commit", "unknown"))});
+  o += md_row({"created", m.get("created", "unknown")});
+  o += md_row({"report generator commit", code(dem::ringshear::git_commit())});
+  o += md_row({"calibration directory", code(d.dir)});
+  o += md_row({"targets file", code(m.get("targets_file"))});
+  o += md_row({"base file", code(m.get("base_file"))});
+  o += md_row({"config file", code(m.get("config_file"))});
+  std::string sets;
+  for (const auto& s : d.all("set")) sets += (sets.empty() ? "" : ", ") + code(s);
+  o += md_row({"overrides (--set)", sets.empty() ? "none" : sets});
+  o += "\n";
+
+  const std::string tf = m.get("targets_file");
+  const TargetsFile t = read_targets_file(tf);
+  if (!t.found) {
+    o += fmt::format(
+        "The targets file {} was not found from the working directory of the report: its "
+        "sources are not listed.\n\n",
+        code(tf));
+  } else {
+    if (!t.comments.empty()) {
+      o += "Header of the targets file:\n\n";
+      for (const auto& c : t.comments) o += "> " + c + "  \n";
+      o += "\n";
+    }
+    if (t.sources.empty()) {
+      o += "The targets file has no `source` column values.\n\n";
+    } else {
+      o += "Sources of the target values (`source` column of the targets file):\n\n";
+      for (const auto& s : t.sources) o += "- " + s + "\n";
+      o += "\n";
+    }
+  }
+
+  // the cases drawn in section 5: their own provenance
+  std::string rows;
+  for (const char* role : {"start", "best"})
+    for (const auto& id : split(d.result.get(std::string(role) + "_cases"), ';')) {
+      const fs::path st = fs::path(d.dir) / "cases" / id / "status.csv";
+      study::KeyValues kv;
+      if (fs::is_regular_file(st)) {
+        try {
+          kv = study::read_key_values(st.string());
+        } catch (const std::exception&) {
+        }
+      }
+      rows += md_row({role, code(id), kv.get("status", "missing"), code(kv.get("commit")),
+                      code(kv.get("config_hash")), code(kv.get("specimen_key")),
+                      study::fmt_num(kv.number("shear_wall_s"), 3)});
+    }
+  if (!rows.empty())
+    o += md_header({"point", "case", "status", "commit", "config hash", "specimen key", "shear wall [s]"}) +
+         rows + "\n";
+
+  o += fmt::format(
+      "This report was made by `{}` (report generator at commit `{}`) from the files of the calibration "
+      "directory {} only, never edited by hand; to change it, rerun the command.\n\n",
+      m.get("command", "calibrate"), dem::ringshear::git_commit(), code(d.dir));
+  return o;
+}
+
+}  // namespace report_detail
+
+void write_calibration_report(const std::string& calib_dir, const std::string& report_path,
+                              std::string* warnings) {
+  using namespace report_detail;
+  std::vector<std::string> warn;
+  const CalibData d = load_calibration(calib_dir, warn);
+  const fs::path report(report_path);
+  const fs::path parent = report.parent_path();
+  const std::string stem = report.stem().string();
+  if (!parent.empty()) fs::create_directories(parent);
+  const study::PlotSettings settings = study::detect_gnuplot(false);
+  const std::string fig_dir = (parent / stem).string();
+  const study::Plotter plotter(settings, fig_dir, stem);
+  const ScriptPlotter scripts(settings, fig_dir, stem);
+  const Context ctx{d, plotter, scripts, warn};
+  std::string md = section_summary(d);
+  md += section_objective(ctx);
+  md += section_parameters(d);
+  md += section_fit(d);
+  md += section_curves(ctx);
+  md += section_sensitivity(ctx);
+  md += section_correlation(d);
+  md += section_morris(ctx);
+  const std::string tail = section_tolerances(d) + section_provenance(d);
+  md += section_warnings(d, warn) + tail;
+  dem::write_file_atomic(report_path, md);
+  if (warnings)
+    for (const auto& w : warn) *warnings += w + "\n";
+}
+
+}  // namespace calib

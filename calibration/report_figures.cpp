@@ -1,0 +1,449 @@
+// The figures of the calibration report: the gnuplot runner for whole scripts (log-scale objective, bar
+// charts), section 2 (objective and parameters against the evaluation) and section 5 (q-gamma curves of
+// the fitted cases at the start and at the best point).
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <toml++/toml.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+
+#include "calibration/report_sections.hpp"
+#include "dem/checkpoint.hpp"
+#include "study/report_sections.hpp"
+
+extern char** environ;
+
+namespace calib::report_detail {
+
+namespace fs = std::filesystem;
+using study::Curve;
+using study::Figure;
+using study::Panel;
+using study::detail::file_safe;
+using study::detail::md_header;
+using study::detail::md_row;
+
+namespace {
+constexpr double kFailedJ = 1e12;  // objective.hpp: J of an evaluation whose case failed
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+}  // namespace
+
+// ---- gnuplot scripts -------------------------------------------------------------------------------
+
+ScriptPlotter::ScriptPlotter(study::PlotSettings settings, std::string fig_dir, std::string rel_dir)
+    : settings_(std::move(settings)), fig_dir_(std::move(fig_dir)), rel_dir_(std::move(rel_dir)) {}
+
+// As study::Plotter::run: the script writes a temporary SVG, renamed when gnuplot succeeded.
+bool ScriptPlotter::run(const std::string& file, const std::function<std::string(const std::string&)>& script,
+                        std::string& error) const {
+  const fs::path dir(fig_dir_);
+  fs::create_directories(dir);
+  const std::string svg = (dir / file).string();
+  const std::string tmp = svg + ".tmp", gp = svg + ".gp.tmp", log = svg + ".log.tmp";
+  dem::write_file_atomic(gp, script(tmp));
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
+  std::string exe = settings_.gnuplot;
+  std::vector<char*> argv{exe.data(), const_cast<char*>(gp.c_str()), nullptr};
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  int status = 0;
+  const bool ran = rc == 0 && waitpid(pid, &status, 0) == pid;
+  std::error_code ec;
+  const bool ok = ran && WIFEXITED(status) && WEXITSTATUS(status) == 0 && fs::file_size(tmp, ec) > 0 && !ec;
+  if (ok) {
+    fs::rename(tmp, svg);
+  } else {
+    std::ifstream in(log);
+    std::string first;
+    std::getline(in, first);
+    error = !ran ? "could not start " + exe
+                 : fmt::format("gnuplot failed (exit {}){}", WIFEXITED(status) ? WEXITSTATUS(status) : -1,
+                               first.empty() ? "" : ": " + first);
+  }
+  fs::remove(tmp, ec);
+  fs::remove(gp, ec);
+  fs::remove(log, ec);
+  return ok;
+}
+
+std::string ScriptPlotter::render(const std::string& file,
+                                  const std::function<std::string(const std::string&)>& script,
+                                  const std::string& caption, std::vector<std::string>& warnings) const {
+  std::string error = settings_.disabled_reason;
+  if (!settings_.gnuplot.empty()) {
+    try {
+      if (run(file, script, error))
+        return fmt::format("![{}]({}/{})\n\n*{}*\n", caption, rel_dir_, file, caption);
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+  }
+  warnings.push_back("figure " + file + " not drawn: " + error);
+  return fmt::format("> **Warning: figure `{}` not drawn** ({}). {}\n", file, error, caption);
+}
+
+std::string log_y_script(const Figure& f, const std::string& svg_path) {
+  std::string s = study::gnuplot_script(f, svg_path);
+  const auto at = s.find("set multiplot");
+  return at == std::string::npos ? s : s.insert(at, "set logscale y\n");
+}
+
+std::string bar_script(const BarChart& b, const std::string& svg_path) {
+  using study::gnuplot_quote;
+  std::string o =
+      "set encoding utf8\nset terminal svg size 800,500 dynamic noenhanced font 'Helvetica,11' "
+      "background rgb 'white'\nset output " +
+      gnuplot_quote(svg_path) + "\nset grid ytics\nset title " + gnuplot_quote(b.title) + "\nset xlabel " +
+      gnuplot_quote(b.xlabel) + "\nset ylabel " + gnuplot_quote(b.ylabel) +
+      "\nset key top right noenhanced\nset datafile missing '?'\nset style data histogram\n"
+      "set style histogram clustered gap 1\nset style fill solid 0.85 border rgb 'black'\n"
+      "set boxwidth 0.9 relative\nset yrange [0:*]\nset xtics rotate by -20 nomirror\nset bmargin 6\n";
+  o += "$bars << EOD\n";
+  for (std::size_t c = 0; c < b.categories.size(); ++c) {
+    std::string label = b.categories[c];
+    std::replace(label.begin(), label.end(), '"', '\'');
+    o += "\"" + label + "\"";
+    for (std::size_t s = 0; s < b.series.size(); ++s) {
+      const double v = c < b.values[s].size() ? b.values[s][c] : kNaN;
+      o += std::isfinite(v) ? fmt::format(" {:.10g}", v) : std::string(" ?");
+    }
+    o += "\n";
+  }
+  o += "EOD\nplot ";
+  for (std::size_t s = 0; s < b.series.size(); ++s)
+    o += fmt::format("{}$bars using {}{} title {} lc rgb {}", s ? ", \\\n     " : "", s + 2,
+                     s == 0 ? ":xtic(1)" : "", gnuplot_quote(b.series[s]), gnuplot_quote(study::palette(s)));
+  return o + "\nset output\n";
+}
+
+// ---- section 2 ---------------------------------------------------------------------------------------
+
+namespace {
+
+bool ok_J(const CalibData& d, std::size_t r) {
+  const double J = d.evals.number(r, "J");
+  const std::string& st = d.evals.cell(r, "status");
+  return (st.empty() || st == "ok") && std::isfinite(J) && J < 0.5 * kFailedJ;
+}
+
+Curve vertical(double x, double y0, double y1, const std::string& title) {
+  Curve v;
+  v.title = title;
+  v.x = {x, x};
+  v.y = {y0, y1};
+  v.color = "#7f7f7f";
+  v.dash = 3;
+  v.width = 1.5;
+  return v;
+}
+
+}  // namespace
+
+std::string section_objective(const Context& c) {
+  const CalibData& d = c.data;
+  std::string o = section_headings()[1] + "\n\n";
+  o += "The optimiser's objective history: J of every evaluation the optimiser asked for (purpose `start` "
+       "and `optimise` in evaluations.csv; the start is evaluated first, as given) and the best J so far. "
+       "Replicate (`noise`), central-difference (`jacobian`) and `morris` evaluations come after the "
+       "optimisation and are only counted in the table below.\n\n";
+  const auto rows = d.optimiser_rows();
+  const double best_eval = d.result.number("best_eval");
+  Curve J{"J", {}, {}, "#1f77b4", 1, 1.5}, best{"best so far", {}, {}, "#d62728", 2, 2.0};
+  int failed = 0;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (std::size_t r : rows) {
+    if (!ok_J(d, r)) {
+      ++failed;
+      continue;
+    }
+    const double x = d.evals.number(r, "eval"), y = d.evals.number(r, "J");
+    J.x.push_back(x);
+    J.y.push_back(y);
+    best.x.push_back(x);
+    best.y.push_back(best.y.empty() ? y : std::min(best.y.back(), y));
+    lo = std::min(lo, y);
+    hi = std::max(hi, y);
+  }
+  if (J.x.empty()) {
+    o += "No optimiser evaluation with a finite J: nothing to plot.\n\n";
+  } else {
+    const bool log = lo > 0;
+    Panel p{"objective J against the evaluation",
+            "evaluation",
+            log ? "J (log scale)" : "J",
+            {J, best},
+            "top right",
+            "",
+            ""};
+    if (std::isfinite(best_eval))
+      p.curves.push_back(vertical(best_eval, lo, hi, fmt::format("best (evaluation {:g})", best_eval)));
+    const Figure f{"objective.svg", "Calibration " + d.name + ": objective history", {p}};
+    const std::string caption = fmt::format(
+        "Objective J (sum of squared normalised residuals) of the {} optimiser evaluations{}, "
+        "with the best so far",
+        J.x.size(), failed ? fmt::format(" ({} failed, not drawn)", failed) : "");
+    o += (log ? c.scripts.render(
+                    f.file, [&](const std::string& svg) { return log_y_script(f, svg); }, caption, c.warnings)
+              : c.plotter.render(f, caption, c.warnings)) +
+         "\n";
+  }
+
+  // parameter trajectories, normalised to the bounds
+  bool bounds = d.have_params && !d.params.empty();
+  for (const auto& p : d.params) bounds = bounds && std::isfinite(p.lo) && std::isfinite(p.hi) && p.hi > p.lo;
+  if (!bounds) {
+    o += "Parameter trajectories not drawn: parameters.csv (the bounds) is missing.\n\n";
+  } else if (!rows.empty()) {
+    Panel p{"parameters normalised to their bounds",
+            "evaluation",
+            "(p − lo) / (hi − lo)",
+            {},
+            "top right",
+            "",
+            "[-0.05:1.05]"};
+    for (std::size_t k = 0; k < d.params.size(); ++k) {
+      Curve cv{d.params[k].name, {}, {}, study::palette(k), 1, 2.0};
+      for (std::size_t r : rows) {
+        cv.x.push_back(d.evals.number(r, "eval"));
+        cv.y.push_back((d.evals.number(r, d.params[k].key) - d.params[k].lo) /
+                       (d.params[k].hi - d.params[k].lo));
+      }
+      p.curves.push_back(cv);
+    }
+    if (std::isfinite(best_eval)) p.curves.push_back(vertical(best_eval, 0.0, 1.0, "best"));
+    const Figure f{"parameters.svg", "Calibration " + d.name + ": parameter trajectories", {p}};
+    o += c.plotter.render(f,
+                          "Free parameters at each optimiser evaluation, as fractions of their ranges (0: "
+                          "lower bound, 1: upper bound)",
+                          c.warnings) +
+         "\n";
+  }
+
+  // evaluations by purpose
+  struct Tally {
+    int n = 0, failed = 0;
+    double sims = 0, cached = 0, wall = 0;
+  };
+  std::vector<std::string> order;
+  std::map<std::string, Tally> t;
+  for (std::size_t r = 0; r < d.evals.rows.size(); ++r) {
+    const std::string& p = d.evals.cell(r, "purpose");
+    if (!t.count(p)) order.push_back(p);
+    Tally& x = t[p];
+    ++x.n;
+    x.failed += d.evals.cell(r, "status") == "failed";
+    auto add = [&](const char* col, double& acc) {
+      const double v = d.evals.number(r, col);
+      if (std::isfinite(v)) acc += v;
+    };
+    add("simulations", x.sims);
+    add("cached", x.cached);
+    add("wall_s", x.wall);
+  }
+  o += md_header({"purpose", "evaluations", "failed", "simulations run", "cases cached", "wall [s]"});
+  for (const auto& p : order)
+    o += md_row({p, std::to_string(t[p].n), std::to_string(t[p].failed), num(t[p].sims, 6),
+                 num(t[p].cached, 6), num(t[p].wall, 4)});
+  o += fmt::format("\nresult.csv: {} simulations in all, wall time {} s.\n\n",
+                   d.result.get("simulations", "?"), num(d.result.number("wall_s")));
+
+  // the history itself
+  if (!rows.empty()) {
+    std::vector<std::string> head{"eval", "purpose"};
+    for (const auto& p : d.params) head.push_back(p.name);
+    head.insert(head.end(), {"J", "best so far", "status"});
+    o += "Optimiser history (evaluations.csv):\n\n" + md_header(head);
+    double so_far = std::numeric_limits<double>::infinity();
+    for (std::size_t r : rows) {
+      std::vector<std::string> row{d.evals.cell(r, "eval"), d.evals.cell(r, "purpose")};
+      for (const auto& p : d.params) row.push_back(num(d.evals.number(r, p.key)));
+      const double Jv = d.evals.number(r, "J");
+      if (ok_J(d, r)) so_far = std::min(so_far, Jv);
+      row.push_back(ok_J(d, r) ? num(Jv) : "failed");
+      row.push_back(std::isfinite(so_far) ? num(so_far) : "—");
+      row.push_back(d.evals.cell(r, "status"));
+      if (d.evals.cell(r, "eval") == d.result.get("best_eval")) row[0] = "**" + row[0] + "** (best)";
+      o += md_row(row);
+    }
+    o += "\n";
+  }
+  return o;
+}
+
+// ---- section 5 ---------------------------------------------------------------------------------------
+
+namespace {
+
+struct CaseSeries {
+  std::string id;
+  study::CsvTable ts;
+  double residual_window = kNaN;  // config.toml [output] residual_strain_window
+  bool found = false;
+};
+
+CaseSeries load_case(const CalibData& d, const std::string& id, std::vector<std::string>& warnings) {
+  CaseSeries s;
+  s.id = id;
+  if (id.empty()) return s;
+  const fs::path dir = fs::path(d.dir) / "cases" / id;
+  const fs::path ts = dir / "timeseries.csv";
+  if (!fs::is_regular_file(ts)) {
+    warnings.push_back("case " + id + ": " + ts.string() + " is missing");
+    return s;
+  }
+  try {
+    s.ts = study::read_csv(ts.string());
+    s.found = s.ts.has("shear_strain") && s.ts.has("q_kPa");
+    if (!s.found) warnings.push_back("case " + id + ": timeseries.csv has no shear_strain or q_kPa column");
+  } catch (const std::exception& e) {
+    warnings.push_back("case " + id + ": " + e.what());
+  }
+  const fs::path cfg = dir / "config.toml";
+  if (fs::is_regular_file(cfg)) {
+    try {
+      const toml::table t = toml::parse_file(cfg.string());
+      s.residual_window = t["output"]["residual_strain_window"].value_or(kNaN);
+    } catch (const std::exception&) {
+      // the window only places the residual target line
+    }
+  }
+  return s;
+}
+
+Curve q_curve(const CaseSeries& s, const std::string& title, const std::string& color, int dash) {
+  Curve k{title, {}, {}, color, dash, 2.0};
+  if (!s.found) return k;
+  for (double g : s.ts.numbers("shear_strain")) k.x.push_back(100.0 * g);
+  k.y = s.ts.numbers("q_kPa");
+  return k;
+}
+
+double last_finite(const std::vector<double>& v) {
+  for (auto it = v.rbegin(); it != v.rend(); ++it)
+    if (std::isfinite(*it)) return *it;
+  return kNaN;
+}
+
+Curve hline(double x0, double x1, double y, const std::string& title, const std::string& color, int dash,
+            double width) {
+  return Curve{title, {x0, x1}, {y, y}, color, dash, width};
+}
+
+// Labels of the target cases in target order, and the case ids of the start and of the best per label.
+struct CasePoint {
+  std::string label, start_id, best_id;
+};
+
+std::vector<CasePoint> case_points(const CalibData& d) {
+  std::vector<CasePoint> out;
+  auto find = [&](const std::string& label) -> CasePoint& {
+    for (auto& c : out)
+      if (c.label == label) return c;
+    out.push_back({label, "", ""});
+    return out.back();
+  };
+  for (const auto& o : d.outputs) find(o.substr(0, o.rfind(':')));
+  for (const auto& id : split(d.result.get("start_cases"), ';')) find(case_label(id)).start_id = id;
+  for (const auto& id : split(d.result.get("best_cases"), ';')) find(case_label(id)).best_id = id;
+  return out;
+}
+
+}  // namespace
+
+std::string section_curves(const Context& c) {
+  const CalibData& d = c.data;
+  std::string o = section_headings()[4] + "\n\n";
+  o += "Deviatoric stress q against shear strain γ of every target case, at the start point (dashed, the "
+       "cases of `start_cases` in result.csv) and at the best point (solid, `best_cases`), from the cases' "
+       "timeseries.csv. The case's q targets are drawn as horizontal black lines (dashed: the target, "
+       "dotted: ± σ): a peak target across the whole test, a residual target across the residual window "
+       "(the last `residual_strain_window` of γ, over which the residual is averaged); a target γ at peak "
+       "as a vertical line.\n\n";
+  const auto points = case_points(d);
+  if (points.empty()) return o + "No target cases (no target columns in evaluations.csv).\n\n";
+  o += md_header({"target case", "start case", "best case", "targets drawn", "targets not drawn"});
+  std::string figs;
+  for (const auto& cp : points) {
+    const CaseSeries s0 = load_case(d, cp.start_id, c.warnings), s1 = load_case(d, cp.best_id, c.warnings);
+    Panel p{cp.label, "shear strain γ [%]", "q [kPa]", {}, "bottom right", "", ""};
+    p.curves.push_back(q_curve(s0, "start " + cp.start_id, "#1f77b4", 2));
+    p.curves.push_back(q_curve(s1, "best " + cp.best_id, "#d62728", 1));
+    double gmax = kNaN;
+    for (const auto* s : {&s0, &s1})
+      if (s->found) {
+        const double g = 100.0 * last_finite(s->ts.numbers("shear_strain"));
+        if (std::isfinite(g) && !(g <= gmax)) gmax = g;
+      }
+    const double window = std::isfinite(s1.residual_window) ? s1.residual_window : s0.residual_window;
+    double ylo = std::numeric_limits<double>::infinity(), yhi = -ylo;
+    for (const auto& k : p.curves)
+      for (double y : k.y)
+        if (std::isfinite(y)) {
+          ylo = std::min(ylo, y);
+          yhi = std::max(yhi, y);
+        }
+    std::string drawn, not_drawn;
+    std::vector<Curve> vlines;
+    for (std::size_t r = 0; r < d.fit.rows.size(); ++r) {
+      if (d.fit.cell(r, "case") != cp.label) continue;
+      const std::string& m = d.fit.cell(r, "metric");
+      const double t = d.fit.number(r, "target"), sg = d.fit.number(r, "sigma");
+      const bool is_q = m.size() > 5 && m.compare(m.size() - 5, 5, "q_kPa") == 0;
+      const bool residual = m.rfind("residual", 0) == 0;
+      std::string& list =
+          (std::isfinite(gmax) && std::isfinite(t) && (is_q || m == "gamma_at_peak_q")) ? drawn : not_drawn;
+      list += (list.empty() ? "" : ", ") + m;
+      if (&list == &not_drawn) continue;
+      if (m == "gamma_at_peak_q") {
+        vlines.push_back(Curve{
+            fmt::format("target {} = {}", m, num(t)), {100.0 * t, 100.0 * t}, {0.0, 0.0}, "#000000", 4, 1.5});
+        continue;
+      }
+      const double x0 = residual && std::isfinite(window) ? std::max(0.0, gmax - 100.0 * window) : 0.0;
+      p.curves.push_back(hline(
+          x0, gmax, t,
+          fmt::format("target {} = {}{}", m, num(t), std::isfinite(sg) ? " ± " + num(sg, 3) : std::string()),
+          "#000000", 2, 1.5));
+      ylo = std::min(ylo, t);
+      yhi = std::max(yhi, t);
+      if (std::isfinite(sg)) {
+        p.curves.push_back(hline(x0, gmax, t - sg, "", "#000000", 3, 1.0));
+        p.curves.push_back(hline(x0, gmax, t + sg, "", "#000000", 3, 1.0));
+      }
+    }
+    for (auto& v : vlines) {
+      v.y = {std::isfinite(ylo) ? ylo : 0.0, std::isfinite(yhi) ? yhi : 1.0};
+      p.curves.push_back(v);
+    }
+    o += md_row({cp.label, code(cp.start_id), code(cp.best_id), drawn.empty() ? "none" : drawn,
+                 not_drawn.empty() ? "none" : not_drawn});
+    figs += "### " + cp.label + "\n\n";
+    if (!s0.found && !s1.found) {
+      figs += "No time series of this case at the start or at the best point.\n\n";
+      continue;
+    }
+    const Figure f{"case_" + file_safe(cp.label) + ".svg", "Calibration " + d.name + ": " + cp.label, {p}};
+    figs += c.plotter.render(f,
+                             fmt::format("q–γ of {} at the start (dashed) and at the best point (solid), "
+                                         "with its targets",
+                                         cp.label),
+                             c.warnings) +
+            "\n";
+  }
+  if (!d.have_fit) o += "\nfit.csv is missing: the targets are not drawn.\n";
+  return o + "\n" + figs;
+}
+
+}  // namespace calib::report_detail

@@ -1,0 +1,99 @@
+// Internal to the calibration report (report.cpp assembles it): the data of a calibration directory as
+// the report sees it, the sections, each returning its Markdown text, and the figures that the study
+// plotting layer cannot draw (log-scale objective, bar charts).
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "study/csv_table.hpp"
+#include "study/plots.hpp"
+
+namespace calib::report_detail {
+
+// The report's section headings ("## 1. Summary", ...), in order.
+const std::vector<std::string>& section_headings();
+
+struct Param {
+  std::string key, name;
+  double lo, hi, start, best, std_error;  // NaN where unknown
+};
+
+// A calibration directory (see calibrate.hpp and objective.hpp for the writers).
+struct CalibData {
+  std::string dir, name;
+  study::KeyValues meta;               // calibration.csv (repeated keys `set` and `note`)
+  study::KeyValues result;             // result.csv
+  study::CsvTable evals;               // evaluations.csv
+  std::vector<std::string> free_keys;  // evaluations.csv columns between seed_offset and J
+  std::vector<std::string> outputs;    // evaluations.csv columns after wall_s: "LABEL:metric"
+  std::vector<Param> params;           // parameters.csv, else the free keys without bounds
+  bool have_params = false;
+  study::CsvTable fit, sens, corr, morris;  // empty when the file is absent
+  bool have_fit = false, have_sens = false, have_corr = false, have_morris = false;
+  bool have_warnings_file = false;
+  std::vector<std::string> calib_warnings;  // warnings.txt, one per non-empty line
+
+  std::vector<std::string> all(const std::string& key) const;  // every value of a repeated meta key
+  std::string sensitivity() const { return meta.get("sensitivity", "?"); }
+  // The optimiser's evaluations (purpose start or optimise), row indices into evals.
+  std::vector<std::size_t> optimiser_rows() const;
+};
+
+// Throws std::runtime_error naming the file when calibration.csv, evaluations.csv or result.csv is
+// missing or unreadable; other problems become lines in `warnings`.
+CalibData load_calibration(const std::string& dir, std::vector<std::string>& warnings);
+
+// Runs a whole gnuplot script (for figures the study Plotter cannot express), with the same atomic
+// write and the same warning text as study::Plotter.
+class ScriptPlotter {
+ public:
+  ScriptPlotter(study::PlotSettings settings, std::string fig_dir, std::string rel_dir);
+  // script(svg): the gnuplot script writing to `svg`.
+  std::string render(const std::string& file, const std::function<std::string(const std::string&)>& script,
+                     const std::string& caption, std::vector<std::string>& warnings) const;
+
+ private:
+  bool run(const std::string& file, const std::function<std::string(const std::string&)>& script,
+           std::string& error) const;
+  study::PlotSettings settings_;
+  std::string fig_dir_, rel_dir_;
+};
+
+struct BarChart {
+  std::string file, title, xlabel, ylabel;
+  std::vector<std::string> categories;      // groups along x
+  std::vector<std::string> series;          // one bar per series in each group
+  std::vector<std::vector<double>> values;  // values[series][category]; NaN: no bar
+};
+std::string bar_script(const BarChart& b, const std::string& svg_path);
+// The study layer's script of `f` with a logarithmic y axis (every panel).
+std::string log_y_script(const study::Figure& f, const std::string& svg_path);
+
+struct Context {
+  const CalibData& data;
+  const study::Plotter& plotter;
+  const ScriptPlotter& scripts;
+  std::vector<std::string>& warnings;
+};
+
+std::string section_summary(const CalibData& d);      // 1 (with the title)
+std::string section_objective(const Context& c);      // 2: J and parameters against the evaluation
+std::string section_parameters(const CalibData& d);   // 3
+std::string section_fit(const CalibData& d);          // 4
+std::string section_curves(const Context& c);         // 5: q-gamma of the fitted cases, start and best
+std::string section_sensitivity(const Context& c);    // 6
+std::string section_correlation(const CalibData& d);  // 7
+std::string section_morris(const Context& c);         // 8
+std::string section_warnings(const CalibData& d, const std::vector<std::string>& report_warnings);  // 9
+std::string section_tolerances(const CalibData& d);                                                 // 10
+std::string section_provenance(const CalibData& d);                                                 // 11
+
+// Helpers.
+std::string num(double v, int digits = 4);  // "—" for NaN
+std::string code(const std::string& s);     // `s`, or "—" when empty
+std::vector<std::string> split(const std::string& s, char sep);
+std::string case_label(const std::string& case_id);  // "HR-200-RF-2c0a87a0a8" -> "HR-200-RF"
+
+}  // namespace calib::report_detail

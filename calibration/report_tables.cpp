@@ -1,0 +1,240 @@
+// The tables of the calibration report: parameters (3), fit (4), local sensitivity (6, with its bar
+// chart), correlation and standard errors (7) and Morris screening (8, with its bar chart).
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "calibration/report_sections.hpp"
+#include "study/report_sections.hpp"
+
+namespace calib::report_detail {
+
+using study::detail::md_header;
+using study::detail::md_row;
+
+namespace {
+
+std::string rel_error(double se, double best) {
+  if (!std::isfinite(se) || !std::isfinite(best) || best == 0.0) return "—";
+  return fmt::format("{:.3g} %", 100.0 * se / std::abs(best));
+}
+
+// Values in order of first appearance.
+std::vector<std::string> distinct(const study::CsvTable& t, const std::string& col) {
+  std::vector<std::string> v;
+  for (std::size_t r = 0; r < t.rows.size(); ++r)
+    if (std::find(v.begin(), v.end(), t.cell(r, col)) == v.end()) v.push_back(t.cell(r, col));
+  return v;
+}
+
+std::string not_computed(const CalibData& d, const std::string& file) {
+  const std::string s = d.sensitivity();
+  if (s == "none")
+    return "Not computed: the calibration ran with `sensitivity = none` (rerun with `--sensitivity local` or "
+           "`--sensitivity morris`).\n\n";
+  return "Not computed: " + file + " is not in the calibration directory (sensitivity = `" + s + "`).\n\n";
+}
+
+}  // namespace
+
+std::string section_parameters(const CalibData& d) {
+  std::string o = section_headings()[2] + "\n\n";
+  if (!d.have_params)
+    o += "parameters.csv is missing: only the free keys (from evaluations.csv) are known.\n\n";
+  o += "Bounds, start and best point of every free parameter (parameters.csv). ±1σ is the linearised "
+       "(Gauss–Newton) standard error at the best point (section 7), — when the sensitivities were not "
+       "computed; the relative error is σ/|best|.\n\n";
+  o +=
+      md_header({"parameter", "key", "lower bound", "upper bound", "start", "best", "±1σ", "relative error"});
+  for (const auto& p : d.params)
+    o += md_row({p.name, code(p.key), num(p.lo), num(p.hi), num(p.start), num(p.best), num(p.std_error, 3),
+                 rel_error(p.std_error, p.best)});
+  return o + "\n";
+}
+
+std::string section_fit(const CalibData& d) {
+  std::string o = section_headings()[3] + "\n\n";
+  if (!d.have_fit) return o + "Not computed: fit.csv is not in the calibration directory.\n\n";
+  o += "Every target (row `line` of the targets file) against the simulated metric at the best point: "
+       "residual = simulated − target, and residual/σ (its square summed over the targets is J). The "
+       "replicate noise is the standard deviation of the metric over the replicate packings at the best "
+       "point (— when the sensitivities were not computed).\n\n";
+  o += md_header({"line", "case", "metric", "target ± σ", "simulated at best", "residual", "residual/σ",
+                  "replicate noise sd"});
+  double chi2 = 0;
+  bool all = true;
+  for (std::size_t r = 0; r < d.fit.rows.size(); ++r) {
+    const double t = d.fit.number(r, "target"), s = d.fit.number(r, "sigma"),
+                 y = d.fit.number(r, "simulated");
+    double res = y - t, z = res / s;
+    if (!std::isfinite(res)) res = d.fit.number(r, "residual");
+    if (!std::isfinite(z)) z = d.fit.number(r, "normalised_residual");
+    if (std::isfinite(z))
+      chi2 += z * z;
+    else
+      all = false;
+    o += md_row({d.fit.cell(r, "line"), d.fit.cell(r, "case"), d.fit.cell(r, "metric"),
+                 fmt::format("{} ± {}", num(t), num(s, 3)), num(y), num(res, 3), num(z, 3),
+                 num(d.fit.number(r, "noise_sd"), 3)});
+  }
+  o +=
+      fmt::format("\nΣ (residual/σ)² = {}{}; J_best in result.csv = {}.\n\n", num(chi2),
+                  all ? "" : " (targets without a simulated value left out)", num(d.result.number("J_best")));
+  return o;
+}
+
+std::string section_sensitivity(const Context& c) {
+  const CalibData& d = c.data;
+  std::string o = section_headings()[5] + "\n\n";
+  if (!d.have_sens) return o + not_computed(d, "sensitivity.csv");
+  const auto params = distinct(d.sens, "parameter");
+  std::vector<std::string> outputs;
+  std::map<std::pair<std::string, std::string>, std::size_t> row;
+  for (std::size_t r = 0; r < d.sens.rows.size(); ++r) {
+    const std::string out = d.sens.cell(r, "case") + ":" + d.sens.cell(r, "metric");
+    if (std::find(outputs.begin(), outputs.end(), out) == outputs.end()) outputs.push_back(out);
+    row[{out, d.sens.cell(r, "parameter")}] = r;
+  }
+  auto value = [&](const std::string& out, const std::string& p, const char* col) {
+    const auto it = row.find({out, p});
+    return it == row.end() ? std::nan("") : d.sens.number(it->second, col);
+  };
+  o += "Local sensitivities at the best point by central differences (one-sided at a bound) with the step h "
+       "= fd_step × range of each parameter (sensitivity.csv). Normalised sensitivity S = (∂y/∂p)·p/y: the "
+       "% change of the target metric y per % change of the parameter p. step/noise = |∂y/∂p · h| / "
+       "replicate noise sd: above 2 the difference is clear of the packing noise, below it the derivative "
+       "is noise-dominated.\n\n";
+  o += "Normalised sensitivities S (rows: target, columns: parameter):\n\n";
+  std::vector<std::string> head{"target"};
+  head.insert(head.end(), params.begin(), params.end());
+  o += md_header(head);
+  for (const auto& out : outputs) {
+    std::vector<std::string> cells{out};
+    for (const auto& p : params) cells.push_back(num(value(out, p, "normalised"), 3));
+    o += md_row(cells);
+  }
+  o += "\n" + md_header({"target", "parameter", "∂y/∂p", "S", "step h", "step/noise", "one-sided"});
+  for (const auto& out : outputs)
+    for (const auto& p : params) {
+      const double ratio = value(out, p, "step_over_noise");
+      const auto it = row.find({out, p});
+      const std::string one = it == row.end() ? "" : d.sens.cell(it->second, "one_sided");
+      o += md_row({out, p, num(value(out, p, "dy_dp")), num(value(out, p, "normalised"), 3),
+                   num(value(out, p, "step")),
+                   num(ratio, 3) + (std::isfinite(ratio) && ratio < 2.0 ? " (below 2)" : ""),
+                   one == "1"   ? "yes"
+                   : one == "0" ? "no"
+                                : "—"});
+    }
+  o += "\n";
+  BarChart b{"sensitivity.svg",
+             "Calibration " + d.name + ": |normalised sensitivity| at the best point",
+             "target",
+             "|S| = |dy/dp · p/y|",
+             outputs,
+             params,
+             {}};
+  for (const auto& p : params) {
+    std::vector<double> v;
+    for (const auto& out : outputs) v.push_back(std::abs(value(out, p, "normalised")));
+    b.values.push_back(v);
+  }
+  o += c.scripts.render(
+           b.file, [&](const std::string& svg) { return bar_script(b, svg); },
+           "|Normalised sensitivity| of each target to each parameter at the best point", c.warnings) +
+       "\n";
+  return o;
+}
+
+std::string section_correlation(const CalibData& d) {
+  std::string o = section_headings()[6] + "\n\n";
+  o += "The standard errors are linearised (Gauss–Newton): with the Jacobian J = ∂y/∂p at the best point "
+       "and the weights W = diag(1/σ_eff,i²), the covariance of the parameters is C = (Jᵀ W J)⁻¹ (from an "
+       "SVD of W^½ J; the pseudo-inverse when J is rank-deficient), σ_p = √C_pp (not rescaled by the "
+       "reduced χ²) and the correlation C_ab / (σ_a σ_b). Each target's effective uncertainty adds its "
+       "replicate noise to the target's own: σ_eff = √(σ_target² + sd_noise²). The estimate holds while "
+       "the metrics are close to linear in the parameters over ±σ_p; a |correlation| near 1 means the "
+       "targets constrain only a combination of the two parameters.\n\n";
+  if (!d.have_corr) return o + not_computed(d, "correlation.csv");
+  if (d.have_fit && d.fit.has("noise_sd")) {
+    o += md_header({"target", "σ target", "replicate noise sd", "σ_eff"});
+    for (std::size_t r = 0; r < d.fit.rows.size(); ++r) {
+      const double s = d.fit.number(r, "sigma"), n = d.fit.number(r, "noise_sd");
+      o += md_row({d.fit.cell(r, "case") + ":" + d.fit.cell(r, "metric"), num(s, 3), num(n, 3),
+                   num(std::sqrt(s * s + (std::isfinite(n) ? n * n : 0.0)), 3)});
+    }
+    o += "\n";
+  }
+  o += md_header({"parameter", "best", "σ_p", "relative error"});
+  for (const auto& p : d.params)
+    o += md_row({p.name, num(p.best), num(p.std_error, 3), rel_error(p.std_error, p.best)});
+  o += "\nCorrelation matrix (correlation.csv):\n\n";
+  std::vector<std::string> head{"parameter"};
+  for (std::size_t k = 1; k < d.corr.header.size(); ++k) head.push_back(d.corr.header[k]);
+  o += md_header(head);
+  for (const auto& r : d.corr.rows) {
+    std::vector<std::string> cells{r.empty() ? "" : r[0]};
+    for (std::size_t k = 1; k < d.corr.header.size(); ++k)
+      cells.push_back(num(k < r.size() ? study::parse_number(r[k]) : std::nan(""), 3));
+    o += md_row(cells);
+  }
+  return o + "\n";
+}
+
+std::string section_morris(const Context& c) {
+  const CalibData& d = c.data;
+  std::string o = section_headings()[7] + "\n\n";
+  if (!d.have_morris) {
+    if (d.sensitivity() == "morris")
+      return o + "Not computed: morris.csv is not in the calibration directory.\n\n";
+    return o + "Not requested (`--sensitivity morris`).\n\n";
+  }
+  o += fmt::format(
+      "Morris elementary-effects screening over the whole box of bounds: {} one-at-a-time trajectories on a "
+      "{}-level grid (calibration.csv). An elementary effect is the change of an output for a move of Δ of "
+      "the parameter's range divided by Δ (unit-cube scale: roughly the change over the whole range); μ* "
+      "is the mean of its absolute value (importance), μ its mean (sign), σ its standard deviation "
+      "(non-linearity or interaction with the other parameter when comparable to μ*), SE the standard "
+      "error of μ*. Outputs: J and every target metric, each in its own unit.\n\n",
+      d.meta.get("morris_trajectories", "?"), d.meta.get("morris_levels", "?"));
+  o += md_header({"output", "parameter", "μ*", "μ", "σ", "SE(μ*)", "σ/μ*"});
+  const auto outputs = distinct(d.morris, "output"), params = distinct(d.morris, "parameter");
+  std::map<std::pair<std::string, std::string>, double> mu_star;
+  for (std::size_t r = 0; r < d.morris.rows.size(); ++r) {
+    const double ms = d.morris.number(r, "mu_star"), sg = d.morris.number(r, "sigma");
+    mu_star[{d.morris.cell(r, "output"), d.morris.cell(r, "parameter")}] = ms;
+    o += md_row({d.morris.cell(r, "output"), d.morris.cell(r, "parameter"), num(ms),
+                 num(d.morris.number(r, "mu")), num(sg), num(d.morris.number(r, "mu_star_se"), 3),
+                 num(ms > 0 ? sg / ms : std::nan(""), 3)});
+  }
+  o += "\n";
+  BarChart b{"morris.svg",
+             "Calibration " + d.name + ": Morris mu* relative to the largest of each output",
+             "output",
+             "mu* / max over the parameters",
+             outputs,
+             params,
+             {}};
+  for (const auto& p : params) {
+    std::vector<double> v;
+    for (const auto& out : outputs) {
+      double top = 0;
+      for (const auto& q : params) {
+        const auto it = mu_star.find({out, q});
+        if (it != mu_star.end() && std::isfinite(it->second)) top = std::max(top, it->second);
+      }
+      const auto it = mu_star.find({out, p});
+      v.push_back(it != mu_star.end() && top > 0 ? it->second / top : std::nan(""));
+    }
+    b.values.push_back(v);
+  }
+  o += c.scripts.render(
+           b.file, [&](const std::string& svg) { return bar_script(b, svg); },
+           "Morris μ* of each output per parameter, relative to the largest μ* of that output", c.warnings) +
+       "\n";
+  return o;
+}
+
+}  // namespace calib::report_detail

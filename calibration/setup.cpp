@@ -1,0 +1,195 @@
+#include "calibration/setup.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+
+#include "dem/scene/toml_input.hpp"
+
+namespace calib {
+
+namespace fs = std::filesystem;
+using dem::input::InputError;
+
+std::string FreeParam::name() const {
+  if (key == "contact.ball_ball.mu") return "mu";
+  if (key == "contact.ball_ball.mu_r") return "mu_r";
+  if (key.rfind("contact.", 0) == 0) return key.substr(8);
+  const auto dot = key.rfind('.');
+  return dot == std::string::npos ? key : key.substr(dot + 1);
+}
+
+bool FreeParam::is_rolling() const {
+  return key.size() >= 5 && key.compare(key.size() - 5, 5, ".mu_r") == 0;
+}
+
+FreeParam parse_free(const std::string& arg, const std::string& origin, int line) {
+  FreeParam f;
+  f.origin = origin;
+  f.line = line;
+  const auto eq = arg.find('=');
+  auto bad = [&](const std::string& why) {
+    return InputError(origin, line, eq == std::string::npos ? arg : arg.substr(0, eq),
+                      why + " (expected key=lo:hi or key=lo:hi:start, e.g. contact.ball_ball.mu=0.2:1.0)");
+  };
+  if (eq == std::string::npos || eq == 0) throw bad("no '='");
+  f.key = arg.substr(0, eq);
+  std::vector<double> v;
+  std::string rest = arg.substr(eq + 1);
+  std::size_t pos = 0;
+  for (;;) {
+    const auto colon = rest.find(':', pos);
+    const std::string part = rest.substr(pos, colon == std::string::npos ? std::string::npos : colon - pos);
+    char* end = nullptr;
+    const double x = std::strtod(part.c_str(), &end);
+    if (part.empty() || *end != '\0' || !std::isfinite(x)) throw bad("'" + part + "' is not a number");
+    v.push_back(x);
+    if (colon == std::string::npos) break;
+    pos = colon + 1;
+  }
+  if (v.size() < 2 || v.size() > 3) throw bad("give two or three numbers");
+  f.lo = v[0];
+  f.hi = v[1];
+  if (v.size() == 3) {
+    f.start = v[2];
+    f.start_given = true;
+  }
+  return f;
+}
+
+std::vector<FreeParam> default_free() {
+  FreeParam mu, mr;
+  mu.key = "contact.ball_ball.mu";
+  mu.lo = 0.2;
+  mu.hi = 1.0;
+  mr.key = "contact.ball_ball.mu_r";
+  mr.lo = 0.0;
+  mr.hi = 0.7;
+  mu.origin = mr.origin = "default free parameters";
+  return {mu, mr};
+}
+
+void read_settings_file(const std::string& path, Settings& s) {
+  const toml::table root = dem::input::parse_file(path);
+  dem::input::TableReader top(root, path, "");
+  auto cal = top.table("calibration");
+  if (!cal) throw InputError(path, 0, "calibration", "missing [calibration] table");
+  const fs::path dir = fs::path(path).parent_path();
+  auto rel = [&](const std::string& p) {
+    return fs::path(p).is_absolute() ? p : (dir / p).lexically_normal().string();
+  };
+  s.config_file = path;
+  if (cal->has("targets")) s.targets_file = rel(cal->string("targets", ""));
+  if (cal->has("base")) s.base_file = rel(cal->string("base", ""));
+  if (cal->has("name")) s.name = cal->string("name", "");
+  s.optimizer.algorithm = cal->string("algorithm", s.optimizer.algorithm);
+  s.optimizer.max_evaluations =
+      static_cast<int>(cal->integer("max_evaluations", s.optimizer.max_evaluations));
+  s.optimizer.starts = static_cast<int>(cal->integer("starts", s.optimizer.starts));
+  s.optimizer.max_seconds = cal->number("max_seconds", s.optimizer.max_seconds);
+  s.optimizer.ftol_abs = cal->number("ftol_abs", s.optimizer.ftol_abs);
+  s.xtol = cal->number("xtol", s.xtol);
+  s.initial_step = cal->number("initial_step", s.initial_step);
+  s.packing = cal->string("packing", s.packing);
+  s.sensitivity = cal->string("sensitivity", s.sensitivity);
+  s.replicates = static_cast<int>(cal->integer("replicates", s.replicates));
+  s.fd_step = cal->number("fd_step", s.fd_step);
+  s.morris_trajectories = static_cast<int>(cal->integer("morris_trajectories", s.morris_trajectories));
+  s.morris_levels = static_cast<int>(cal->integer("morris_levels", s.morris_levels));
+  if (auto set = cal->table("set")) {
+    for (const auto& [k, node] : *root["calibration"]["set"].as_table()) {
+      const std::string key(k.str());
+      std::string text;
+      if (auto d = node.value<double>()) {
+        text = dem::ringshear::toml_number(*d);
+        if (node.is_integer()) text = std::to_string(*node.value<long long>());
+      } else if (auto str = node.value<std::string>()) {
+        text = "\"" + *str + "\"";
+      } else if (auto b = node.value<bool>()) {
+        text = *b ? "true" : "false";
+      } else {
+        throw InputError(path, set->line_of(key), "calibration.set." + key,
+                         "expected a number, string or boolean");
+      }
+      s.set.push_back({key, text, path, set->line_of(key)});
+      (void)set->has(key);  // mark as read
+    }
+    set->finish();
+  }
+  auto frees = cal->tables("free");
+  if (!frees.empty()) s.free.clear();
+  for (auto& t : frees) {
+    FreeParam f;
+    f.origin = path;
+    f.line = t.line_of("key");
+    f.key = t.string("key", "");
+    if (f.key.empty()) throw InputError(path, f.line, "calibration.free.key", "missing key");
+    f.lo = t.required_number("lo");
+    f.hi = t.required_number("hi");
+    if (t.has("start")) {
+      f.start = t.number("start", 0.0);
+      f.start_given = true;
+    }
+    t.finish();
+    s.free.push_back(f);
+  }
+  cal->finish();
+  top.finish();
+}
+
+void finish_settings(Settings& s) {
+  if (s.targets_file.empty())
+    throw InputError("command line", 0, "--target",
+                     "no targets file: give --target FILE (see targets/README.md)");
+  if (s.free.empty()) s.free = default_free();
+  if (s.name.empty()) s.name = fs::path(s.targets_file).stem().string();
+  if (s.out_dir.empty()) s.out_dir = "runs/calibration-" + s.name;
+  const auto keys = dem::ringshear::valid_keys();
+  for (std::size_t i = 0; i < s.free.size(); ++i) {
+    const FreeParam& f = s.free[i];
+    if (std::find(keys.begin(), keys.end(), f.key) == keys.end()) {
+      const std::string hint = dem::input::closest_key(f.key, keys);
+      throw InputError(
+          f.origin, f.line, f.key,
+          "not a config key" + (hint.empty() ? std::string() : "; did you mean '" + hint + "'?"));
+    }
+    if (f.key.rfind("preparation.", 0) == 0 || f.key.rfind("case.", 0) == 0 || f.key.rfind("output.", 0) == 0)
+      throw InputError(f.origin, f.line, f.key,
+                       "cannot be a free parameter (a preparation, case or output setting)");
+    if (!(f.lo < f.hi))
+      throw InputError(f.origin, f.line, f.key, "lower bound must be below the upper bound");
+    if (f.start_given && (f.start < f.lo || f.start > f.hi))
+      throw InputError(f.origin, f.line, f.key, "start lies outside [lo, hi]");
+    for (std::size_t j = 0; j < i; ++j)
+      if (s.free[j].key == f.key)
+        throw InputError(f.origin, f.line, f.key, "given twice as a free parameter");
+  }
+  const auto names = algorithm_names();
+  if (std::find(names.begin(), names.end(), s.optimizer.algorithm) == names.end()) {
+    std::string list;
+    for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+    throw InputError(s.config_file.empty() ? "command line" : s.config_file, 0, "algorithm",
+                     "'" + s.optimizer.algorithm + "' is not one of " + list);
+  }
+  auto need = [&](bool ok, const std::string& key, const std::string& why) {
+    if (!ok) throw InputError(s.config_file.empty() ? "command line" : s.config_file, 0, key, why);
+  };
+  need(s.packing == "deposit" || s.packing == "specimen" || s.packing == "own", "packing",
+       "'" + s.packing + "' is not one of deposit, specimen, own");
+  need(s.sensitivity == "local" || s.sensitivity == "morris" || s.sensitivity == "none", "sensitivity",
+       "'" + s.sensitivity + "' is not one of local, morris, none");
+  need(s.optimizer.max_evaluations >= 1, "max_evaluations", "must be >= 1");
+  need(s.xtol > 0 && s.xtol < 1, "xtol", "must be in (0, 1): a fraction of each parameter's range");
+  need(s.initial_step > 0 && s.initial_step <= 0.5, "initial_step",
+       "must be in (0, 0.5]: a fraction of each range");
+  need(s.replicates >= 2, "replicates", "must be >= 2 (the noise needs at least two packings)");
+  need(s.fd_step > 0 && s.fd_step <= 0.5, "fd_step", "must be in (0, 0.5]: a fraction of each range");
+  need(s.morris_trajectories >= 2, "morris_trajectories", "must be >= 2");
+  need(s.morris_levels >= 2 && s.morris_levels % 2 == 0, "morris_levels", "must be an even number >= 2");
+  s.optimizer.xtol_rel = 0.0;
+  s.optimizer.xtol_abs = s.xtol;
+  s.optimizer.initial_step.assign(s.free.size(), s.initial_step);
+}
+
+}  // namespace calib

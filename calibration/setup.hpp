@@ -1,0 +1,80 @@
+// What a calibration is: targets, a base case file, free parameters with bounds, the optimiser and
+// the sensitivity analysis. From the command line (calibrate --target ... --free key=lo:hi) and/or a
+// calibration TOML file (calibrate --config FILE):
+//
+//   [calibration]
+//   targets = "../targets/quick.csv"      # paths relative to this file
+//   base = "quick_base.toml"
+//   algorithm = "bobyqa"                  # see calib::algorithm_names()
+//   max_evaluations = 40
+//   xtol = 0.01                           # stop when steps are below this fraction of every range
+//   initial_step = 0.25                   # first step, as a fraction of every range
+//   sensitivity = "local"                 # local | morris | none
+//   [calibration.set]                     # applied to every case
+//   "loading.shear_strain_max" = 0.1
+//   [[calibration.free]]
+//   key = "contact.ball_ball.mu"
+//   lo = 0.2
+//   hi = 1.0
+//   start = 0.3                           # optional (default: the base value, or mid-range)
+//
+// Command-line values override the file's.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "calibration/optimizer.hpp"
+#include "dem/ringshear/config_toml.hpp"
+
+namespace calib {
+
+struct FreeParam {
+  std::string key;  // full config key, e.g. contact.ball_ball.mu
+  double lo = 0, hi = 1;
+  double start = 0;  // NaN until resolved (base value clipped into the bounds, or mid-range)
+  bool start_given = false;
+  std::string origin;  // where it was given (for errors)
+  int line = 0;
+  std::string name() const;  // short name for tables: "mu", "mu_r", "ball_wall.mu", or the key's last part
+  bool is_rolling() const;   // a mu_r key: does not apply to SP specimens
+};
+
+// "key=lo:hi" or "key=lo:hi:start". Throws dem::input::InputError.
+FreeParam parse_free(const std::string& arg, const std::string& origin = "command line --free", int line = 0);
+
+struct Settings {
+  std::string targets_file;
+  std::string base_file = "sweeps/paper.toml";
+  std::string config_file;  // the calibration TOML, if any
+  std::vector<FreeParam> free;
+  dem::ringshear::Overrides set;
+  OptimizerOptions optimizer;  // in unit coordinates: every parameter scaled to [0, 1] over its bounds
+  double xtol = 0.01;          // fraction of each range
+  double initial_step = 0.25;  // fraction of each range
+  // What every parameter set shares (common random numbers, see objective.hpp): "deposit" (the deposited
+  // bed, made at the base friction; each set consolidates it at its own friction), "specimen" (the whole
+  // prepared specimen, made at the base friction: cheapest, the friction changes when shear starts) or
+  // "own" (nothing shared: each set prepares from the cloud).
+  std::string packing = "deposit";
+  std::string sensitivity = "local";
+  int replicates = 3;    // packings (seeds) at the optimum for the noise of each metric, >= 2
+  double fd_step = 0.1;  // central-difference step, fraction of each range
+  int morris_trajectories = 10;
+  int morris_levels = 4;
+  std::string name;     // calibration name (default: the targets file's stem)
+  std::string out_dir;  // default runs/calibration-<name>
+  std::string report_dir = "reports";
+};
+
+// The free parameters when none are given: mu in [0.2, 1] and mu_r in [0, 0.7] (ball-ball).
+std::vector<FreeParam> default_free();
+
+// Reads a calibration TOML into s (values already in s are replaced by the file's). Throws InputError.
+void read_settings_file(const std::string& path, Settings& s);
+
+// Checks and completes: defaults, the name, bounds, starts inside the bounds, duplicate keys, keys that
+// are not config keys. Throws InputError.
+void finish_settings(Settings& s);
+
+}  // namespace calib

@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# Synthetic recovery at smoke scale (issue #5), the whole calibrate pipeline on real simulations:
+#   1. targets made by the project at known friction (mu = 0.5, mu_r = 0.25; tests/calibration/
+#      recovery_base.toml): peak q, residual q and final volumetric strain of an SP and an RF case;
+#   2. a malformed targets file fails with its line number before anything runs;
+#   3. calibration from a distant start (mu = 0.3, mu_r = 0.05), killed with kill -9 after a few
+#      evaluations and rerun: the rerun recomputes none of the finished evaluations;
+#   4. the recovered mu and mu_r lie within the tolerances below of the truth;
+#   5. the same calibration with local sensitivity reuses every optimiser evaluation and adds the noise,
+#      central differences and covariance at the optimum, and writes the report with every section.
+# packing = specimen (each parameter set shears the same prepared specimens) keeps an evaluation to one
+# 5 s shear per case; with the same packing as the targets the objective is exactly 0 at the truth.
+set -uo pipefail
+study="$1"; calibrate="$2"; src="$3"; work="$4"
+rm -rf "$work"; mkdir -p "$work"
+cache="$work/specimens"
+fail() { echo "FAILED: $*"; exit 1; }
+# tolerances on the recovered parameters; see tests/calibration/README.md for how they were chosen
+tol_mu=0.05; tol_mur=0.05
+
+# 1. targets at the truth
+"$study" run "$src/tests/calibration/recovery_targets.toml" --out "$work" --cache "$cache" --no-report --quiet \
+  > "$work/targets.log" 2>&1 || fail "target study: $(tail -5 "$work/targets.log")"
+"$calibrate" targets --study "$work/recovery_targets" --out "$work/targets.csv" \
+  --metrics peak_q_kPa,residual_q_kPa,final_vol_strain > /dev/null || fail "calibrate targets"
+[ "$(grep -c ',HR\|^200' "$work/targets.csv")" -eq 6 ] || fail "expected 6 target rows: $(cat "$work/targets.csv")"
+echo "1. targets: $(grep -c '^200' "$work/targets.csv") rows"
+
+args=(--target "$work/targets.csv" --base "$src/tests/calibration/recovery_base.toml"
+      --free contact.ball_ball.mu=0.2:1.0:0.3 --free contact.ball_ball.mu_r=0:0.7:0.05
+      --packing specimen --max-evals 30 --out "$work/cal" --report-dir "$work/reports" --cache "$cache" --quiet)
+
+# 2. malformed targets: line number and reason, nothing run
+{ head -5 "$work/targets.csv"; echo "200.0,52.8,RF,peak_q_kPa,abc,2,x"; } > "$work/bad.csv"
+out=$("$calibrate" "${args[@]}" --target "$work/bad.csv" --out "$work/bad" 2>&1); rc=$?
+[ $rc -ne 0 ] || fail "malformed targets accepted"
+echo "$out" | grep -q "bad.csv:6: value: 'abc' is not a finite number" || fail "no line/reason: $out"
+[ ! -d "$work/bad" ] || fail "a malformed targets file created outputs"
+echo "2. malformed targets rejected: $out"
+
+# 3. kill -9 after 4 evaluations, rerun
+"$calibrate" "${args[@]}" --sensitivity none > "$work/run1.log" 2>&1 &
+pid=$!
+for _ in $(seq 1 600); do
+  [ -f "$work/cal/evaluations.csv" ] && [ "$(wc -l < "$work/cal/evaluations.csv")" -ge 5 ] && break
+  kill -0 $pid 2>/dev/null || break
+  sleep 0.2
+done
+kill -9 $pid 2>/dev/null; wait $pid 2>/dev/null
+killed=$(( $(wc -l < "$work/cal/evaluations.csv") - 1 ))
+[ "$killed" -ge 4 ] || fail "expected >= 4 evaluations before the kill, got $killed"
+cp "$work/cal/evaluations.csv" "$work/killed.csv"
+"$calibrate" "${args[@]}" --sensitivity none > "$work/run2.log" 2>&1 || fail "rerun: $(tail -5 "$work/run2.log")"
+# the evaluations finished before the kill: same parameters and J, and no simulation run for them
+for k in $(seq 2 $(( killed + 1 ))); do
+  a=$(sed -n "${k}p" "$work/killed.csv" | cut -d, -f1-6); b=$(sed -n "${k}p" "$work/cal/evaluations.csv" | cut -d, -f1-6)
+  [ "$a" = "$b" ] || fail "evaluation $((k - 1)) differs after the rerun: '$a' vs '$b'"
+  sims=$(sed -n "${k}p" "$work/cal/evaluations.csv" | cut -d, -f8)
+  [ "$sims" = "0" ] || fail "evaluation $((k - 1)) was recomputed ($sims simulations)"
+done
+echo "3. killed after $killed evaluations; the rerun recomputed none of them"
+
+# 4. recovered parameters
+best=$(grep '^contact.ball_ball.mu,' "$work/cal/parameters.csv" | cut -d, -f6)
+bestr=$(grep '^contact.ball_ball.mu_r,' "$work/cal/parameters.csv" | cut -d, -f6)
+evals=$(( $(wc -l < "$work/cal/evaluations.csv") - 1 ))
+J=$(grep '^J_best,' "$work/cal/result.csv" | cut -d, -f2)
+echo "4. recovered mu = $best (true 0.5), mu_r = $bestr (true 0.25), J = $J after $evals evaluations"
+awk -v a="$best" -v t="$tol_mu" 'BEGIN { exit !(a - 0.5 <= t && 0.5 - a <= t) }' || fail "mu = $best not within $tol_mu of 0.5"
+awk -v a="$bestr" -v t="$tol_mur" 'BEGIN { exit !(a - 0.25 <= t && 0.25 - a <= t) }' || fail "mu_r = $bestr not within $tol_mur of 0.25"
+
+# 5. local sensitivity on top: optimiser evaluations all cached
+"$calibrate" "${args[@]}" --sensitivity local --replicates 2 > "$work/run3.log" 2>&1 || fail "sensitivity: $(tail -5 "$work/run3.log")"
+ran=$(awk -F, 'NR > 1 && ($2 == "start" || $2 == "optimise") { s += $8 } END { print s + 0 }' "$work/cal/evaluations.csv")
+[ "$ran" = "0" ] || fail "the sensitivity run recomputed $ran optimiser simulations"
+se=$(grep '^contact.ball_ball.mu,' "$work/cal/parameters.csv" | cut -d, -f7)
+[ -n "$se" ] || fail "no standard error for mu"
+report="$work/reports/calibration-targets.md"
+for h in "Objective" "Parameters" "Fit" "Sensitivity" "Correlation" "Morris" "Warnings" "Provenance"; do
+  grep -qi "^#.*$h" "$report" || fail "report lacks a '$h' section"
+done
+echo "5. sensitivity: mu +- $se; report $report has every section"

@@ -1,0 +1,324 @@
+// The calibration report on a synthetic calibration directory with known numbers: two free parameters
+// (mu, mu_r), two targets in two cases (HR-200-RF peak q, HR-200-SP residual q), hand-written result
+// tables and a tiny time series per case.
+#include "calibration/report.hpp"
+
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <stdexcept>
+
+#include "calibration/report_sections.hpp"
+#include "dem/ringshear/provenance.hpp"
+#include "study/plots.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+void put(const fs::path& p, const std::string& text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p) << text;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+fs::path temp_root(const std::string& tag) {
+  return fs::temp_directory_path() /
+         ("ringshear_calib_report_test_" + std::to_string(::getpid()) + "_" + tag);
+}
+
+// q rises linearly to `peak` at 2 % shear strain, then falls linearly to `residual` at 5 %.
+std::string timeseries(double peak, double residual) {
+  std::string o = "time_s,shear_strain,vol_strain,sigma_n_kPa,tau_bottom_kPa,q_kPa\n";
+  for (int k = 0; k <= 10; ++k) {
+    const double g = 0.005 * k;
+    const double q =
+        g <= 0.02 ? 10.0 + (peak - 10.0) * g / 0.02 : peak + (residual - peak) * (g - 0.02) / 0.03;
+    o += std::to_string(0.01 * k) + "," + std::to_string(g) + "," + std::to_string(0.1 * g) + ",200," +
+         std::to_string(0.5 * q) + "," + std::to_string(q) + "\n";
+  }
+  return o;
+}
+
+void put_case(const fs::path& dir, const std::string& id, double peak, double residual) {
+  put(dir / "cases" / id / "timeseries.csv", timeseries(peak, residual));
+  put(dir / "cases" / id / "status.csv", "key,value\nstatus,complete\nreason,\ncase_id," + id +
+                                             "\nconfig_hash,hash-" + id +
+                                             "\nspecimen_key,spec\ncommit,abc123\nshear_wall_s,4.5\n");
+  put(dir / "cases" / id / "config.toml", "[output]\nresidual_strain_window = 0.02\n");
+}
+
+// The synthetic calibration directory (sensitivity = morris: every table present). Returns its path.
+fs::path make_calibration(const fs::path& root) {
+  fs::remove_all(root);
+  const fs::path dir = root / "runs" / "calibration-synth";
+  const fs::path targets = root / "targets" / "synth.csv";
+  put(targets,
+      "# Targets made by hand for the report test, not measurements\n"
+      "# sigma = 4 % of the value\n"
+      "normalized_stress_kPa,shear_rate_deg_per_s,specimen,metric,value,sigma,source\n"
+      "200,52.8,RF,peak_q_kPa,50,2,\"lab sheet 7, test 3\"\n"
+      "200,52.8,SP,residual_q_kPa,30,1.5,simulated reference run\n");
+  put(dir / "calibration.csv",
+      "key,value\nname,synth\ncommand,calibrate --target " + targets.string() +
+          " --base sweeps/synth_base.toml --sensitivity "
+          "morris\ncommit,abc123def456\ncreated,2026-01-02T03:04:05Z\n"
+          "targets_file," +
+          targets.string() +
+          "\nbase_file,sweeps/synth_base.toml\nconfig_file,\nalgorithm,bobyqa\nmax_evaluations,20\nstarts,1\n"
+          "xtol,0.010000\ninitial_step,0.250000\nsensitivity,morris\nreplicates,3\nfd_step,0.100000\n"
+          "morris_trajectories,10\nmorris_levels,4\ncommon_packing,1\nset,case.seed=3\n"
+          "note,\"common random numbers: every specimen is prepared at the base friction, so all parameter "
+          "sets shear the same packings\"\nnote,second note\n");
+  put(dir / "evaluations.csv",
+      "eval,purpose,seed_offset,contact.ball_ball.mu,contact.ball_ball.mu_r,J,status,simulations,cached,wall_"
+      "s,"
+      "HR-200-RF:peak_q_kPa,HR-200-SP:residual_q_kPa\n"
+      "1,start,0,0.3,0.05,20,ok,2,0,5.0,45,25\n"
+      "2,optimise,0,0.4,0.1,8,ok,2,0,5.0,47,26\n"
+      "3,optimise,0,0.55,0.25,1.25,ok,2,0,5.0,51,28.5\n"
+      "4,optimise,0,0.6,0.3,3,ok,2,0,5.0,53,29\n"
+      "5,optimise,0,0.7,0.35,1000000000000,failed,1,0,5.0,,\n"
+      "6,noise,1,0.55,0.25,2,ok,2,0,5.0,51.5,29.1\n"
+      "7,jacobian,0,0.63,0.25,1.6,ok,2,0,5.0,52,29.3\n");
+  put(dir / "result.csv",
+      "key,value\nJ_start,20\nJ_best,1.25\nbest_eval,3\ntermination,xtol reached\noptimiser_evaluations,4\n"
+      "simulations,13\nwall_s,42.5\nstart_cases,HR-200-RF-aaaaaaaaaa;HR-200-SP-bbbbbbbbbb\n"
+      "best_cases,HR-200-RF-cccccccccc;HR-200-SP-dddddddddd\n");
+  put(dir / "parameters.csv",
+      "key,name,lo,hi,start,best,std_error\ncontact.ball_ball.mu,mu,0.2,1,0.3,0.55,0.05\n"
+      "contact.ball_ball.mu_r,mu_r,0,0.7,0.05,0.25,0.02\n");
+  // residual columns left empty: the report computes them from target, sigma and simulated
+  put(dir / "fit.csv",
+      "line,case,metric,target,sigma,simulated,residual,normalised_residual,noise_sd\n"
+      "5,HR-200-RF,peak_q_kPa,50,2,51,,,0.8\n"
+      "6,HR-200-SP,residual_q_kPa,30,1.5,28.5,,,0.6\n");
+  put(dir / "sensitivity.csv",
+      "case,metric,parameter,dy_dp,normalised,step,step_over_noise,one_sided\n"
+      "HR-200-RF,peak_q_kPa,mu,20,0.2157,0.08,2.5,0\n"
+      "HR-200-RF,peak_q_kPa,mu_r,-30,-0.147,0.07,1.5,0\n"
+      "HR-200-SP,residual_q_kPa,mu,12,0.2316,0.08,3.2,0\n"
+      "HR-200-SP,residual_q_kPa,mu_r,0,0,0.07,0,1\n");
+  put(dir / "correlation.csv", "parameter,mu,mu_r\nmu,1,-0.42\nmu_r,-0.42,1\n");
+  put(dir / "morris.csv",
+      "output,parameter,mu,mu_star,sigma,mu_star_se\nJ,mu,-12.5,40,20,6.3\nJ,mu_r,5,10,4,1.2\n"
+      "HR-200-RF:peak_q_kPa,mu,15,15,1,0.3\nHR-200-RF:peak_q_kPa,mu_r,18,18,2,0.6\n"
+      "HR-200-SP:residual_q_kPa,mu,12,12,0.1,0.04\nHR-200-SP:residual_q_kPa,mu_r,0,0,0,0\n");
+  put(dir / "warnings.txt", "mu_r: the central-difference step 0.07 is noise-dominated\n\n");
+  put_case(dir, "HR-200-RF-aaaaaaaaaa", 45, 40);
+  put_case(dir, "HR-200-SP-bbbbbbbbbb", 28, 25);
+  put_case(dir, "HR-200-RF-cccccccccc", 51, 45);
+  put_case(dir, "HR-200-SP-dddddddddd", 33, 28.5);
+  return dir;
+}
+
+std::vector<std::string> image_links(const std::string& report) {
+  std::vector<std::string> links;
+  const std::regex re(R"(!\[[^\]]*\]\(([^)]+)\))");
+  for (auto it = std::sregex_iterator(report.begin(), report.end(), re); it != std::sregex_iterator(); ++it)
+    links.push_back((*it)[1]);
+  return links;
+}
+
+bool has(const std::string& md, const std::string& s) {
+  return md.find(s) != std::string::npos;
+}
+
+// The text of a section: from its heading to the next "## ".
+std::string section(const std::string& md, std::size_t i) {
+  const std::string& h = calib::report_detail::section_headings()[i];
+  const auto a = md.find("\n" + h + "\n");
+  if (a == std::string::npos) return "";
+  const auto b = md.find("\n## ", a + h.size() + 1);
+  return md.substr(a, b == std::string::npos ? std::string::npos : b - a);
+}
+
+}  // namespace
+
+TEST_CASE("calibration report: sections and numbers from a synthetic directory", "[report]") {
+  ::setenv("RINGSHEAR_NO_GNUPLOT", "1", 1);
+  const fs::path root = temp_root("full");
+  const fs::path dir = make_calibration(root);
+  const fs::path report = root / "reports" / "calibration-synth.md";
+  std::string warnings;
+  calib::write_calibration_report(dir.string(), report.string(), &warnings);
+  ::unsetenv("RINGSHEAR_NO_GNUPLOT");
+  REQUIRE(fs::exists(report));
+  const std::string md = slurp(report);
+  INFO(md);
+  CHECK(md.rfind("# Calibration `synth`\n", 0) == 0);
+  for (const auto& h : calib::report_detail::section_headings()) CHECK(has(md, "\n" + h + "\n"));
+
+  // 1. summary
+  const std::string s1 = section(md, 0);
+  CHECK(has(s1, "sweeps/synth_base.toml"));
+  CHECK(has(s1, "targets/synth.csv"));
+  CHECK(has(s1, "`bobyqa`"));
+  CHECK(has(s1, "7 evaluations were made (1 start, 4 optimise, 1 noise, 1 jacobian)"));
+  CHECK(has(s1, "running 13 simulations"));
+  CHECK(has(s1, "42.5 s"));
+  CHECK(has(s1, "J went from 20 at the start to 1.25 at evaluation 3"));
+  CHECK(has(s1, "termination: `xtol reached`"));
+  CHECK(has(s1, "mu = 0.55 ± 0.05, mu_r = 0.25 ± 0.02"));
+  // 2. objective: the history with the best so far; the failed evaluation
+  const std::string s2 = section(md, 1);
+  CHECK(has(s2, "| **3** (best) | optimise | 0.55 | 0.25 | 1.25 | 1.25 | ok |"));
+  CHECK(has(s2, "| 4 | optimise | 0.6 | 0.3 | 3 | 1.25 | ok |"));
+  CHECK(has(s2, "| 5 | optimise | 0.7 | 0.35 | failed | 1.25 | failed |"));
+  CHECK(has(s2, "| optimise | 4 | 1 | 7 | 0 | 20 |"));
+  // 3. parameters: relative error = std_error / best
+  CHECK(has(md, "| mu | `contact.ball_ball.mu` | 0.2 | 1 | 0.3 | 0.55 | 0.05 | 9.09 % |"));
+  CHECK(has(md, "| mu_r | `contact.ball_ball.mu_r` | 0 | 0.7 | 0.05 | 0.25 | 0.02 | 8 % |"));
+  // 4. fit: residual = simulated - target, residual/sigma, computed by the report; their chi2 = J_best
+  CHECK(has(md, "| 5 | HR-200-RF | peak_q_kPa | 50 ± 2 | 51 | 1 | 0.5 | 0.8 |"));
+  CHECK(has(md, "| 6 | HR-200-SP | residual_q_kPa | 30 ± 1.5 | 28.5 | -1.5 | -1 | 0.6 |"));
+  CHECK(has(md, "Σ (residual/σ)² = 1.25; J_best in result.csv = 1.25."));
+  // 5. curves: one per target case, from the start and best cases
+  const std::string s5 = section(md, 4);
+  CHECK(has(s5, "| HR-200-RF | `HR-200-RF-aaaaaaaaaa` | `HR-200-RF-cccccccccc` | peak_q_kPa | none |"));
+  CHECK(has(s5, "| HR-200-SP | `HR-200-SP-bbbbbbbbbb` | `HR-200-SP-dddddddddd` | residual_q_kPa | none |"));
+  CHECK(has(s5, "case_HR-200-RF.svg"));
+  CHECK(has(s5, "case_HR-200-SP.svg"));
+  // 6. sensitivity: normalised matrix and the step/noise check
+  const std::string s6 = section(md, 5);
+  CHECK(has(s6, "| HR-200-RF:peak_q_kPa | 0.216 | -0.147 |"));
+  CHECK(has(s6, "| HR-200-SP:residual_q_kPa | 0.232 | 0 |"));
+  CHECK(has(s6, "| HR-200-RF:peak_q_kPa | mu_r | -30 | -0.147 | 0.07 | 1.5 (below 2) | no |"));
+  CHECK(has(s6, "| HR-200-SP:residual_q_kPa | mu_r | 0 | 0 | 0.07 | 0 (below 2) | yes |"));
+  CHECK(has(s6, "sensitivity.svg"));
+  // 7. correlation and sigma_eff = sqrt(sigma^2 + noise^2): sqrt(4 + 0.64) = 2.154, sqrt(2.25 + 0.36) = 1.616
+  const std::string s7 = section(md, 6);
+  CHECK(has(s7, "| mu | 1 | -0.42 |"));
+  CHECK(has(s7, "| mu_r | -0.42 | 1 |"));
+  CHECK(has(s7, "| HR-200-RF:peak_q_kPa | 2 | 0.8 | 2.15 |"));
+  CHECK(has(s7, "| HR-200-SP:residual_q_kPa | 1.5 | 0.6 | 1.62 |"));
+  CHECK(has(s7, "(Jᵀ W J)⁻¹"));
+  CHECK(has(s7, "σ_eff = √(σ_target² + sd_noise²)"));
+  // 8. Morris
+  const std::string s8 = section(md, 7);
+  CHECK(has(s8, "| J | mu | 40 | -12.5 | 20 | 6.3 | 0.5 |"));
+  CHECK(has(s8, "| HR-200-RF:peak_q_kPa | mu_r | 18 | 18 | 2 | 0.6 | 0.111 |"));
+  CHECK(has(s8, "10 one-at-a-time trajectories on a 4-level grid"));
+  // 9. warnings: the calibration's (warnings.txt) and the report's (figures not drawn)
+  const std::string s9 = section(md, 8);
+  CHECK(has(s9, "- mu_r: the central-difference step 0.07 is noise-dominated\n"));
+  CHECK(has(s9, "figure objective.svg not drawn: figures disabled by RINGSHEAR_NO_GNUPLOT"));
+  // 10. tolerances and notes
+  const std::string s10 = section(md, 9);
+  CHECK(has(s10, "xtol = 0.01 (1 % of each range)"));
+  CHECK(has(s10, "initial_step = 0.25 (25 % of each range)"));
+  CHECK(has(s10, "fd_step = 0.1 (10 % of each range)"));
+  CHECK(has(s10, "from 3 replicate packings"));
+  CHECK(has(s10, "`mu` 3.2, `mu_r` 1.5 (below 2)"));
+  CHECK(has(s10, "- common random numbers: every specimen is prepared at the base friction, so all"));
+  CHECK(has(s10, "- second note\n"));
+  // 11. provenance
+  const std::string s11 = section(md, 10);
+  CHECK(has(s11, "| calibration commit | `abc123def456` |"));
+  CHECK(has(s11, "| created | 2026-01-02T03:04:05Z |"));
+  CHECK(has(s11, std::string("| report generator commit | `") + dem::ringshear::git_commit() + "` |"));
+  CHECK(has(s11, "| overrides (--set) | `case.seed=3` |"));
+  CHECK(has(s11, "> Targets made by hand for the report test, not measurements"));
+  CHECK(has(s11, "- lab sheet 7, test 3\n- simulated reference run\n"));
+  CHECK(has(s11, "| best | `HR-200-SP-dddddddddd` | complete | `abc123` | `hash-HR-200-SP-dddddddddd` |"));
+  CHECK(has(s11, "never edited by hand"));
+  CHECK(has(s11, "made by `calibrate --target "));
+
+  // no gnuplot: a warning per figure (objective, parameters, 2 cases, sensitivity, Morris), no links
+  CHECK(image_links(md).empty());
+  CHECK(std::count(warnings.begin(), warnings.end(), '\n') == 6);
+  std::size_t n = 0;
+  for (auto p = md.find("**Warning: figure"); p != std::string::npos; p = md.find("**Warning: figure", p + 1))
+    ++n;
+  CHECK(n == 6);
+  fs::remove_all(root);
+}
+
+TEST_CASE("calibration report: sensitivity none says not computed", "[report]") {
+  ::setenv("RINGSHEAR_NO_GNUPLOT", "1", 1);
+  const fs::path root = temp_root("none");
+  const fs::path dir = make_calibration(root);
+  for (const char* f : {"sensitivity.csv", "correlation.csv", "morris.csv", "warnings.txt"})
+    fs::remove(dir / f);
+  std::string meta = slurp(dir / "calibration.csv");
+  meta.replace(meta.find("sensitivity,morris"), 18, "sensitivity,none");
+  put(dir / "calibration.csv", meta);
+  const fs::path report = root / "reports" / "calibration-synth.md";
+  std::string warnings;
+  calib::write_calibration_report(dir.string(), report.string(), &warnings);
+  ::unsetenv("RINGSHEAR_NO_GNUPLOT");
+  const std::string md = slurp(report);
+  INFO(md);
+  for (const auto& h : calib::report_detail::section_headings()) CHECK(has(md, "\n" + h + "\n"));
+  CHECK(has(section(md, 5), "Not computed: the calibration ran with `sensitivity = none`"));
+  CHECK(has(section(md, 6), "Not computed: the calibration ran with `sensitivity = none`"));
+  CHECK(has(section(md, 7), "Not requested (`--sensitivity morris`)."));
+  CHECK(has(section(md, 8), "has no warnings.txt"));
+  CHECK(has(section(md, 9), "The step-over-noise check was not computed"));
+  // the rest is still there
+  CHECK(has(md, "| 5 | HR-200-RF | peak_q_kPa | 50 ± 2 | 51 | 1 | 0.5 | 0.8 |"));
+  CHECK(warnings.find("sensitivity") == std::string::npos);  // none requested: nothing is missing
+  fs::remove_all(root);
+}
+
+TEST_CASE("calibration report: a missing required file throws naming it", "[report]") {
+  const fs::path root = temp_root("missing");
+  for (const char* f : {"evaluations.csv", "calibration.csv", "result.csv"}) {
+    const fs::path dir = make_calibration(root);
+    fs::remove(dir / f);
+    const fs::path report = root / "reports" / "calibration-synth.md";
+    try {
+      calib::write_calibration_report(dir.string(), report.string());
+      FAIL("no exception without " << f);
+    } catch (const std::runtime_error& e) {
+      CHECK(std::string(e.what()).find(f) != std::string::npos);
+    }
+    CHECK(!fs::exists(report));
+  }
+  fs::remove_all(root);
+}
+
+TEST_CASE("calibration report: figures drawn by gnuplot", "[report]") {
+  ::unsetenv("RINGSHEAR_NO_GNUPLOT");
+  if (study::find_on_path("gnuplot").empty()) {
+    WARN("gnuplot not on PATH: figure files not checked");
+    return;
+  }
+  const fs::path root = temp_root("figures");
+  const fs::path dir = make_calibration(root);
+  const fs::path report = root / "reports" / "calibration-synth.md";
+  std::string warnings;
+  calib::write_calibration_report(dir.string(), report.string(), &warnings);
+  const std::string md = slurp(report);
+  INFO(warnings);
+  CHECK(warnings.empty());
+  const auto links = image_links(md);
+  CHECK(links.size() == 6);
+  for (const auto& l : links) {
+    INFO(l);
+    CHECK(fs::path(l).is_relative());
+    CHECK(l.rfind("calibration-synth/", 0) == 0);
+    const fs::path f = report.parent_path() / l;
+    REQUIRE(fs::exists(f));
+    const std::string svg = slurp(f);
+    CHECK(svg.find("<svg") != std::string::npos);
+    CHECK(svg.find("</svg>") != std::string::npos);
+  }
+  for (const char* f : {"objective.svg", "parameters.svg", "case_HR-200-RF.svg", "case_HR-200-SP.svg",
+                        "sensitivity.svg", "morris.svg"})
+    CHECK(fs::exists(report.parent_path() / "calibration-synth" / f));
+  for (const auto& e : fs::directory_iterator(report.parent_path() / "calibration-synth"))
+    CHECK(e.path().extension() == ".svg");  // no temporary files left behind
+  fs::remove_all(root);
+}
