@@ -3,10 +3,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 
 #include "dem/checkpoint.hpp"
 #include "dem/ringshear/config_toml.hpp"
+#include "dem/ringshear/provenance.hpp"
+#include "study/csv_table.hpp"
 
 namespace calib {
 
@@ -199,10 +202,29 @@ void write_result_tables(const Evaluator& ev, const CalibrationResult& r, const 
               "\n";
     dem::write_file_atomic(dir + "/morris.csv", mo);
   }
+  // every invocation of this calibration (a killed one leaves no row; its finished cases are cached and
+  // counted by the rerun as cached): simulations and wall time in all
+  std::string runs = "simulations,wall_s,commit\n";
+  int sims_total = r.simulations;
+  double wall_total = r.wall_s;
+  int invocations = 1;
+  if (std::filesystem::exists(dir + "/runs.csv")) {
+    const study::CsvTable old = study::read_csv(dir + "/runs.csv");
+    for (std::size_t k = 0; k < old.rows.size(); ++k) {
+      runs += old.cell(k, "simulations") + "," + old.cell(k, "wall_s") + "," + old.cell(k, "commit") + "\n";
+      sims_total += static_cast<int>(old.number(k, "simulations"));
+      wall_total += old.number(k, "wall_s");
+      ++invocations;
+    }
+  }
+  runs += std::to_string(r.simulations) + "," + g(r.wall_s) + "," + dem::ringshear::git_commit() + "\n";
+  dem::write_file_atomic(dir + "/runs.csv", runs);
   std::string res = "key,value\nJ_start," + g(r.J_start) + "\nJ_best," + g(r.J_best) + "\nbest_eval," +
                     std::to_string(r.best_index) + "\ntermination," + r.termination +
                     "\noptimiser_evaluations," + std::to_string(r.optimiser_evaluations) + "\nsimulations," +
-                    std::to_string(r.simulations) + "\nwall_s," + g(r.wall_s) + "\n";
+                    std::to_string(sims_total) + "\nwall_s," + g(wall_total) + "\ninvocations," +
+                    std::to_string(invocations) + "\nsimulations_this_run," + std::to_string(r.simulations) +
+                    "\nwall_s_this_run," + g(r.wall_s) + "\n";
   auto join = [](const std::vector<std::string>& v) {
     std::string o;
     for (const auto& x : v) o += (o.empty() ? "" : ";") + x;

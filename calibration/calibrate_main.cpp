@@ -2,6 +2,7 @@
 //   calibrate --target targets/quick.csv [--base sweeps/quick_base.toml] [--free key=lo:hi[:start]]...
 //             [--config calib.toml] [--algorithm bobyqa] [--max-evals N] [--sensitivity local|morris|none]
 //   calibrate targets --study runs/quick --out targets/quick.csv [--metrics peak_q_kPa,residual_q_kPa]
+//   calibrate report runs/calibration-quick
 // Results in runs/calibration-<targets>/ (evaluations.csv and the result tables), the report in
 // reports/calibration-<targets>.md.
 #include <unistd.h>
@@ -19,6 +20,7 @@
 #include "dem/checkpoint.hpp"
 #include "dem/ringshear/provenance.hpp"
 #include "dem/scene/toml_input.hpp"
+#include "study/csv_table.hpp"
 
 #ifdef RINGSHEAR_HAVE_MPI
 #include <mpi.h>
@@ -91,6 +93,12 @@ int main(int argc, char** argv) {
   tg->add_option("--metrics", mt_metrics, "comma-separated metrics (default peak_q_kPa,residual_q_kPa)");
   tg->add_option("--sigma-rel", mt.sigma_rel, "sigma as a fraction of |value| (default 0.05)");
   tg->add_option("--only", mt.only, "keep cases whose label contains this, e.g. HR");
+  std::string rep_dir;
+  auto* rep = app.add_subcommand("report", "rebuild a calibration's report from its directory alone");
+  rep->add_option("dir", rep_dir, "calibration directory, e.g. runs/calibration-quick")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  rep->add_option("--report-dir", s.report_dir, "where the report goes (default reports)");
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -110,6 +118,16 @@ int main(int argc, char** argv) {
       return 0;
     }
 
+    if (*rep) {
+      const auto meta = study::read_key_values(rep_dir + "/calibration.csv");
+      std::filesystem::create_directories(s.report_dir);
+      const std::string report = s.report_dir + "/calibration-" + meta.get("name") + ".md";
+      std::string warnings;
+      calib::write_calibration_report(rep_dir, report, &warnings);
+      if (!warnings.empty()) std::fprintf(stderr, "%s", warnings.c_str());
+      std::printf("report: %s\n", report.c_str());
+      return 0;
+    }
     if (!config.empty()) calib::read_settings_file(config, s);
     if (!targets.empty()) s.targets_file = targets;
     if (!base.empty()) s.base_file = base;

@@ -179,8 +179,8 @@ std::string param_list(const CalibData& d) {
   for (const auto& p : d.params) {
     o += o.empty() ? "" : ", ";
     o += fmt::format("`{}`", p.name);
-    if (p.name != p.key) o += fmt::format(" (`{}`)", p.key);
-    if (std::isfinite(p.lo) && std::isfinite(p.hi)) o += fmt::format(" in [{}, {}]", num(p.lo), num(p.hi));
+    if (p.name != p.key) o += fmt::format(" = `{}`", p.key);
+    if (std::isfinite(p.lo) && std::isfinite(p.hi)) o += fmt::format(" ∈ [{}, {}]", num(p.lo), num(p.hi));
   }
   return o.empty() ? "none" : o;
 }
@@ -217,21 +217,22 @@ std::string section_summary(const CalibData& d) {
     if (std::isfinite(p.std_error)) best += fmt::format(" ± {}", num(p.std_error, 3));
   }
   o += fmt::format(
-      "Calibration of {} free contact parameter{} ({}) of the DEM ring-shear model against the {} target "
+      "Calibration of {} free parameter{} ({}) of the DEM ring-shear model against the {} target "
       "value{} ({} case{}) of {}, starting from the base configuration {}. The objective is "
       "J = Σ ((y_i − t_i)/σ_i)² over the targets (simulated metric y_i, target t_i, its uncertainty σ_i). "
       "The optimiser `{}` (at most {} evaluations, {} start{}) worked in unit coordinates over the bounds; "
       "{} evaluations were made ({}), running {} simulations (the others were found in the cache) in a wall "
-      "time of {}. J went from {} at the start to {} at evaluation {} (termination: `{}`, {} optimiser "
+      "time of {} over {} invocation(s) of calibrate. J went from {} at the start to {} at evaluation {} "
+      "(termination: `{}`, {} optimiser "
       "evaluations){}. Sensitivity analysis: `{}`.\n\n",
       d.params.size(), d.params.size() == 1 ? "" : "s", param_list(d), d.outputs.size(),
       d.outputs.size() == 1 ? "" : "s", cases.size(), cases.size() == 1 ? "" : "s",
       code(d.meta.get("targets_file")), base, d.meta.get("algorithm", "?"),
       d.meta.get("max_evaluations", "?"), d.meta.get("starts", "?"), d.meta.get("starts") == "1" ? "" : "s",
       d.evals.rows.size(), purposes.empty() ? "none" : purposes, r.get("simulations", "?"),
-      seconds(r.number("wall_s")), num(r.number("J_start")), num(r.number("J_best")), r.get("best_eval", "?"),
-      r.get("termination", "?"), r.get("optimiser_evaluations", "?"),
-      best.empty() ? "" : "; best point " + best, d.sensitivity());
+      seconds(r.number("wall_s")), r.get("invocations", "1"), num(r.number("J_start")),
+      num(r.number("J_best")), r.get("best_eval", "?"), r.get("termination", "?"),
+      r.get("optimiser_evaluations", "?"), best.empty() ? "" : "; best point " + best, d.sensitivity());
   return o;
 }
 
@@ -272,11 +273,16 @@ std::string section_tolerances(const CalibData& d) {
       "The local sensitivities at the best point are central differences with steps fd_step = {} ({} of "
       "each range); each step is checked against the replicate noise of the metrics from {} replicate "
       "packings: step_over_noise = |∂y/∂p · h| / sd_noise must exceed 2, else the derivative is "
-      "noise-dominated and the report warns. Common random numbers: {}.\n\n",
+      "noise-dominated and the report warns{}. Common random numbers: {}.\n\n",
       num(fd), pct(fd), m.get("replicates", "?"),
-      m.get("common_packing") == "1"
-          ? "on (every parameter set shears the same packings, so differences in J are not packing noise)"
-      : m.get("common_packing") == "0" ? "off"
+      d.sensitivity() == "none" ? " (not run here: sensitivity = none)" : "",
+      m.get("packing") == "deposit" ? "packing = deposit (every parameter set starts from the same deposited "
+                                      "bed and consolidates it at "
+                                      "its own friction)"
+      : m.get("packing") == "specimen" ? "packing = specimen (every parameter set shears the same prepared "
+                                         "specimens; the friction changes "
+                                         "when shear starts)"
+      : m.get("packing") == "own"      ? "off (packing = own: every parameter set prepares its own specimen)"
                                        : "unknown");
   if (d.have_sens && d.sens.has("step_over_noise")) {
     // per parameter, the largest ratio over the targets

@@ -107,9 +107,14 @@ std::string bar_script(const BarChart& b, const std::string& svg_path) {
       "background rgb 'white'\nset output " +
       gnuplot_quote(svg_path) + "\nset grid ytics\nset title " + gnuplot_quote(b.title) + "\nset xlabel " +
       gnuplot_quote(b.xlabel) + "\nset ylabel " + gnuplot_quote(b.ylabel) +
-      "\nset key top right noenhanced\nset datafile missing '?'\nset style data histogram\n"
+      "\nset key top left horizontal noenhanced\nset datafile missing '?'\nset style data histogram\n"
       "set style histogram clustered gap 1\nset style fill solid 0.85 border rgb 'black'\n"
-      "set boxwidth 0.9 relative\nset yrange [0:*]\nset xtics rotate by -20 nomirror\nset bmargin 6\n";
+      "set boxwidth 0.9 relative\nset xtics rotate by 20 right nomirror\nset bmargin 8\n";
+  double top = 0;  // headroom above the bars for the key
+  for (const auto& v : b.values)
+    for (double x : v)
+      if (std::isfinite(x)) top = std::max(top, x);
+  o += top > 0 ? fmt::format("set yrange [0:{:.10g}]\n", 1.25 * top) : std::string("set yrange [0:1]\n");
   o += "$bars << EOD\n";
   for (std::size_t c = 0; c < b.categories.size(); ++c) {
     std::string label = b.categories[c];
@@ -154,11 +159,18 @@ Curve vertical(double x, double y0, double y1, const std::string& title) {
 std::string section_objective(const Context& c) {
   const CalibData& d = c.data;
   std::string o = section_headings()[1] + "\n\n";
-  o += "The optimiser's objective history: J of every evaluation the optimiser asked for (purpose `start` "
-       "and `optimise` in evaluations.csv; the start is evaluated first, as given) and the best J so far. "
+  const auto rows = d.optimiser_rows();
+  bool has_start = false;
+  for (std::size_t r : rows) has_start = has_start || d.evals.cell(r, "purpose") == "start";
+  o += std::string(
+           "The optimiser's objective history: J of every evaluation the optimiser asked for (purpose "
+           "`start` and `optimise` in evaluations.csv) and the best J so far. ") +
+       (has_start ? "The start point is evaluated first, as given. "
+                  : "This run has no `start` evaluation (a calibrate older than that): J_start in result.csv "
+                    "is the optimiser's first evaluation, which BOBYQA may have moved inwards from the given "
+                    "start. ") +
        "Replicate (`noise`), central-difference (`jacobian`) and `morris` evaluations come after the "
        "optimisation and are only counted in the table below.\n\n";
-  const auto rows = d.optimiser_rows();
   const double best_eval = d.result.number("best_eval");
   Curve J{"J", {}, {}, "#1f77b4", 1, 1.5}, best{"best so far", {}, {}, "#d62728", 2, 2.0};
   int failed = 0;
@@ -367,8 +379,9 @@ std::string section_curves(const Context& c) {
   std::string o = section_headings()[4] + "\n\n";
   o += "Deviatoric stress q against shear strain γ of every target case, at the start point (dashed, the "
        "cases of `start_cases` in result.csv) and at the best point (solid, `best_cases`), from the cases' "
-       "timeseries.csv. The case's q targets are drawn as horizontal black lines (dashed: the target, "
-       "dotted: ± σ): a peak target across the whole test, a residual target across the residual window "
+       "timeseries.csv. The case's q targets are drawn as horizontal lines (dashed: the target, dotted: "
+       "± σ; black: peak, grey dash-dotted: residual): a peak target across the whole test, a residual "
+       "target across the residual window "
        "(the last `residual_strain_window` of γ, over which the residual is averaged); a target γ at peak "
        "as a vertical line.\n\n";
   const auto points = case_points(d);
@@ -415,12 +428,12 @@ std::string section_curves(const Context& c) {
       p.curves.push_back(hline(
           x0, gmax, t,
           fmt::format("target {} = {}{}", m, num(t), std::isfinite(sg) ? " ± " + num(sg, 3) : std::string()),
-          "#000000", 2, 1.5));
+          residual ? "#555555" : "#000000", residual ? 4 : 2, 1.5));
       ylo = std::min(ylo, t);
       yhi = std::max(yhi, t);
       if (std::isfinite(sg)) {
-        p.curves.push_back(hline(x0, gmax, t - sg, "", "#000000", 3, 1.0));
-        p.curves.push_back(hline(x0, gmax, t + sg, "", "#000000", 3, 1.0));
+        for (double y : {t - sg, t + sg})
+          p.curves.push_back(hline(x0, gmax, y, "", residual ? "#555555" : "#000000", 3, 1.0));
       }
     }
     for (auto& v : vlines) {

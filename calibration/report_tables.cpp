@@ -211,9 +211,9 @@ std::string section_morris(const Context& c) {
   }
   o += "\n";
   BarChart b{"morris.svg",
-             "Calibration " + d.name + ": Morris mu* relative to the largest of each output",
+             "Calibration " + d.name + ": Morris μ* relative to the largest μ* of each output",
              "output",
-             "mu* / max over the parameters",
+             "μ* / largest μ* of the output",
              outputs,
              params,
              {}};
@@ -232,7 +232,9 @@ std::string section_morris(const Context& c) {
   }
   o += c.scripts.render(
            b.file, [&](const std::string& svg) { return bar_script(b, svg); },
-           "Morris μ* of each output per parameter, relative to the largest μ* of that output", c.warnings) +
+           "Morris screening: mean absolute elementary effect of each output per parameter, relative to the "
+           "largest of that output",
+           c.warnings) +
        "\n";
   return o;
 }

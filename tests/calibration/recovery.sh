@@ -26,13 +26,14 @@ tol_mu=0.05; tol_mur=0.05
 [ "$(grep -c ',HR\|^200' "$work/targets.csv")" -eq 6 ] || fail "expected 6 target rows: $(cat "$work/targets.csv")"
 echo "1. targets: $(grep -c '^200' "$work/targets.csv") rows"
 
-args=(--target "$work/targets.csv" --base "$src/tests/calibration/recovery_base.toml"
-      --free contact.ball_ball.mu=0.2:1.0:0.3 --free contact.ball_ball.mu_r=0:0.7:0.05
-      --packing specimen --max-evals 30 --out "$work/cal" --report-dir "$work/reports" --cache "$cache" --quiet)
+common=(--base "$src/tests/calibration/recovery_base.toml"
+        --free contact.ball_ball.mu=0.2:1.0:0.3 --free contact.ball_ball.mu_r=0:0.7:0.05
+        --packing specimen --max-evals 30 --report-dir "$work/reports" --cache "$cache" --quiet)
+args=(--target "$work/targets.csv" --out "$work/cal" "${common[@]}")
 
 # 2. malformed targets: line number and reason, nothing run
 { head -5 "$work/targets.csv"; echo "200.0,52.8,RF,peak_q_kPa,abc,2,x"; } > "$work/bad.csv"
-out=$("$calibrate" "${args[@]}" --target "$work/bad.csv" --out "$work/bad" 2>&1); rc=$?
+out=$("$calibrate" --target "$work/bad.csv" --out "$work/bad" "${common[@]}" 2>&1); rc=$?
 [ $rc -ne 0 ] || fail "malformed targets accepted"
 echo "$out" | grep -q "bad.csv:6: value: 'abc' is not a finite number" || fail "no line/reason: $out"
 [ ! -d "$work/bad" ] || fail "a malformed targets file created outputs"

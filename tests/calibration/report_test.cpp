@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cstdlib>
 #include <filesystem>
@@ -78,7 +79,7 @@ fs::path make_calibration(const fs::path& root) {
           targets.string() +
           "\nbase_file,sweeps/synth_base.toml\nconfig_file,\nalgorithm,bobyqa\nmax_evaluations,20\nstarts,1\n"
           "xtol,0.010000\ninitial_step,0.250000\nsensitivity,morris\nreplicates,3\nfd_step,0.100000\n"
-          "morris_trajectories,10\nmorris_levels,4\ncommon_packing,1\nset,case.seed=3\n"
+          "morris_trajectories,10\nmorris_levels,4\npacking,deposit\nset,case.seed=3\n"
           "note,\"common random numbers: every specimen is prepared at the base friction, so all parameter "
           "sets shear the same packings\"\nnote,second note\n");
   put(dir / "evaluations.csv",
@@ -220,6 +221,7 @@ TEST_CASE("calibration report: sections and numbers from a synthetic directory",
   CHECK(has(s10, "initial_step = 0.25 (25 % of each range)"));
   CHECK(has(s10, "fd_step = 0.1 (10 % of each range)"));
   CHECK(has(s10, "from 3 replicate packings"));
+  CHECK(has(s10, "packing = deposit (every parameter set starts from the same deposited bed"));
   CHECK(has(s10, "`mu` 3.2, `mu_r` 1.5 (below 2)"));
   CHECK(has(s10, "- common random numbers: every specimen is prepared at the base friction, so all"));
   CHECK(has(s10, "- second note\n"));
@@ -320,5 +322,29 @@ TEST_CASE("calibration report: figures drawn by gnuplot", "[report]") {
     CHECK(fs::exists(report.parent_path() / "calibration-synth" / f));
   for (const auto& e : fs::directory_iterator(report.parent_path() / "calibration-synth"))
     CHECK(e.path().extension() == ".svg");  // no temporary files left behind
+  fs::remove_all(root);
+}
+
+TEST_CASE("calibration report: a failing gnuplot becomes a warning per figure", "[report]") {
+  ::unsetenv("RINGSHEAR_NO_GNUPLOT");
+  const fs::path root = temp_root("brokengnuplot");
+  const fs::path dir = make_calibration(root);
+  const fs::path bin = root / "bin";
+  put(bin / "gnuplot", "#!/bin/sh\necho 'fake gnuplot: broken' >&2\nexit 3\n");
+  fs::permissions(bin / "gnuplot", fs::perms::owner_all);
+  const std::string path = std::getenv("PATH") ? std::getenv("PATH") : "";
+  ::setenv("PATH", (bin.string() + ":" + path).c_str(), 1);
+  const fs::path report = root / "reports" / "calibration-synth.md";
+  std::string warnings;
+  calib::write_calibration_report(dir.string(), report.string(), &warnings);
+  ::setenv("PATH", path.c_str(), 1);
+  const std::string md = slurp(report);
+  CHECK(std::count(warnings.begin(), warnings.end(), '\n') == 6);
+  CHECK(has(warnings, "figure sensitivity.svg not drawn: gnuplot failed (exit 3): fake gnuplot: broken"));
+  CHECK(has(warnings, "figure objective.svg not drawn: gnuplot failed (exit 3): fake gnuplot: broken"));
+  CHECK(image_links(md).empty());
+  CHECK(has(section(md, 8), "- figure morris.svg not drawn: gnuplot failed (exit 3)"));
+  if (fs::exists(root / "reports" / "calibration-synth"))  // no temporary files left by a failed gnuplot
+    CHECK(fs::is_empty(root / "reports" / "calibration-synth"));
   fs::remove_all(root);
 }
