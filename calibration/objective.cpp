@@ -92,8 +92,8 @@ Evaluator::Evaluator(Settings s, TargetSet targets, study::RunOptions run, bool 
     }
     reference_.push_back(ref);
   }
-  // every case must resolve at the start and at both corners of the box; say which free keys change the
-  // specimen (no common packing for those)
+  // every case must resolve at the start and at both corners of the box; say which free keys change what
+  // the packing mode shares (those get no common random numbers)
   const auto base = base_values();
   std::vector<double> lo, hi, start;
   for (std::size_t k = 0; k < s_.free.size(); ++k) {
@@ -105,6 +105,9 @@ Evaluator::Evaluator(Settings s, TargetSet targets, study::RunOptions run, bool 
     }
     start.push_back(s_.free[k].start);
   }
+  auto shared_key = [&](const rs::RingShearConfig& cfg) {
+    return s_.packing == "deposit" ? rs::deposit_key(cfg) : rs::specimen_key(cfg);
+  };
   for (std::size_t c = 0; c < cases_.size(); ++c) {
     for (const auto* p : {&start, &lo, &hi}) {
       try {
@@ -118,13 +121,14 @@ Evaluator::Evaluator(Settings s, TargetSet targets, study::RunOptions run, bool 
                              ")");
       }
     }
+    if (s_.packing == "own") continue;
     for (std::size_t k = 0; k < s_.free.size(); ++k) {
       std::vector<double> q = start;
       q[k] = q[k] == lo[k] ? hi[k] : lo[k];
-      if (rs::specimen_key(case_config(c, q, 0)) != rs::specimen_key(case_config(c, start, 0))) {
-        const std::string n = "free parameter " + s_.free[k].key +
-                              " changes the prepared specimen: every value prepares its own packing "
-                              "(no common random numbers for it)";
+      if (shared_key(case_config(c, q, 0)) != shared_key(case_config(c, start, 0))) {
+        const std::string n = "free parameter " + s_.free[k].key + " changes the " +
+                              (s_.packing == "deposit" ? "deposited bed" : "prepared specimen") +
+                              ": every value prepares its own (no common random numbers for it)";
         bool have = false;
         for (const auto& x : notes_) have = have || x == n;
         if (!have) notes_.push_back(n);
@@ -149,7 +153,8 @@ Evaluator::Evaluator(Settings s, TargetSet targets, study::RunOptions run, bool 
 
 std::vector<double> Evaluator::base_values() const {
   std::vector<double> v;
-  const rs::RingShearConfig ref = reference_.empty() ? rs::read_config(s_.base_file, s_.set) : reference_[0];
+  // the base file's own values (not a target case's: an SP case has mu_r = 0)
+  const rs::RingShearConfig ref = rs::read_config(s_.base_file, s_.set);
   for (const auto& f : s_.free) v.push_back(config_value(ref, f.key));
   return v;
 }

@@ -7,7 +7,8 @@
 #      evaluations and rerun: the rerun recomputes none of the finished evaluations;
 #   4. the recovered mu and mu_r lie within the tolerances below of the truth;
 #   5. the same calibration with local sensitivity reuses every optimiser evaluation and adds the noise,
-#      central differences and covariance at the optimum, and writes the report with every section.
+#      central differences and covariance at the optimum, and writes the report with every section;
+#   6. Morris screening (2 trajectories) through the same runner.
 # packing = specimen (each parameter set shears the same prepared specimens) keeps an evaluation to one
 # 5 s shear per case; with the same packing as the targets the objective is exactly 0 at the truth.
 set -uo pipefail
@@ -81,3 +82,13 @@ for h in "Objective" "Parameters" "Fit" "Sensitivity" "Correlation" "Morris" "Wa
   grep -qi "^#.*$h" "$report" || fail "report lacks a '$h' section"
 done
 echo "5. sensitivity: mu +- $se; report $report has every section"
+
+# 6. Morris screening on request (2 trajectories of 3 points)
+"$calibrate" "${args[@]}" --sensitivity morris --replicates 2 --morris-trajectories 2 > "$work/run4.log" 2>&1 \
+  || fail "morris: $(tail -5 "$work/run4.log")"
+rows=$(grep -c '^J,' "$work/cal/morris.csv")
+[ "$rows" = "2" ] || fail "morris.csv lacks the J rows: $(cat "$work/cal/morris.csv")"
+ms=$(grep '^J,mu,' "$work/cal/morris.csv" | cut -d, -f4)
+awk -v m="$ms" 'BEGIN { exit !(m > 0) }' || fail "mu* of J for mu is not positive: $ms"
+grep -q "^#.*Morris" "$work/reports/calibration-targets.md" || fail "report lacks the Morris section"
+echo "6. Morris: mu*(J, mu) = $ms over $(awk -F, '$2 == "morris"' "$work/cal/evaluations.csv" | wc -l) points"
