@@ -84,6 +84,8 @@ StudyOutcome run_study_mpi(const Plan& plan, const RunOptions& opt) {
       msg[1] = task[1];
       msg[2] = ok;
     }
+    // every rank returns only once every case is finished (a caller on any rank may read the results)
+    MPI_Barrier(MPI_COMM_WORLD);
     return {};
   }
 
@@ -157,6 +159,7 @@ StudyOutcome run_study_mpi(const Plan& plan, const RunOptions& opt) {
   }
   dem::write_file_atomic(out.summary_csv, build_summary(plan, study_dir));
   out.complete += out.cached;
+  MPI_Barrier(MPI_COMM_WORLD);
   return out;
 }
 

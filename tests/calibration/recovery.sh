@@ -92,3 +92,16 @@ ms=$(grep '^J,mu,' "$work/cal/morris.csv" | cut -d, -f4)
 awk -v m="$ms" 'BEGIN { exit !(m > 0) }' || fail "mu* of J for mu is not positive: $ms"
 grep -q "^#.*Morris" "$work/reports/calibration-targets.md" || fail "report lacks the Morris section"
 echo "6. Morris: mu*(J, mu) = $ms over $(awk -F, '$2 == "morris"' "$work/cal/evaluations.csv" | wc -l) points"
+
+# 7. MPI: the first evaluations over 3 ranks (2 workers) give the same J bit for bit
+if command -v mpirun >/dev/null && ldd "$calibrate" | grep -q libmpi; then
+  OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader OMPI_MCA_plm_rsh_agent=false \
+    mpirun --oversubscribe -np 3 "$calibrate" --target "$work/targets.csv" --out "$work/mpi" "${common[@]}" \
+    --max-evals 2 --sensitivity none --threads 1 > "$work/mpi.log" 2>&1 || fail "MPI calibration: $(tail -5 "$work/mpi.log")"
+  diff <(head -4 "$work/cal/evaluations.csv" | cut -d, -f1-6) <(head -4 "$work/mpi/evaluations.csv" | cut -d, -f1-6) \
+    || fail "MPI evaluations differ"
+  echo "7. mpirun -np 3: the first 3 evaluations identical to the threaded run"
+else
+  echo "7. skipped: calibrate built without MPI"
+fi
+echo "passed"
