@@ -29,8 +29,8 @@ echo "1. targets: $(grep -c '^200' "$work/targets.csv") rows"
 
 common=(--base "$src/tests/calibration/recovery_base.toml"
         --free contact.ball_ball.mu=0.2:1.0:0.3 --free contact.ball_ball.mu_r=0:0.7:0.05
-        --packing specimen --max-evals 30 --report-dir "$work/reports" --cache "$cache" --quiet)
-args=(--target "$work/targets.csv" --out "$work/cal" "${common[@]}")
+        --packing specimen --report-dir "$work/reports" --cache "$cache" --quiet)
+args=(--target "$work/targets.csv" --out "$work/cal" --max-evals 30 "${common[@]}")
 
 # 2. malformed targets: line number and reason, nothing run
 { head -5 "$work/targets.csv"; echo "200.0,52.8,RF,peak_q_kPa,abc,2,x"; } > "$work/bad.csv"
