@@ -1,0 +1,117 @@
+// Calibration settings: --free arguments and calibration TOML files, good and malformed.
+#include "calibration/setup.hpp"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "dem/scene/toml_input.hpp"
+
+namespace fs = std::filesystem;
+using dem::input::InputError;
+
+namespace {
+std::string write_file(const std::string& name, const std::string& body) {
+  const fs::path dir = fs::temp_directory_path() / "ringshear_setup_test";
+  fs::create_directories(dir);
+  const std::string path = (dir / name).string();
+  std::ofstream(path) << body;
+  return path;
+}
+}  // namespace
+
+TEST_CASE("--free key=lo:hi[:start]", "[calibration][setup]") {
+  const auto f = calib::parse_free("contact.ball_ball.mu=0.2:1.0:0.3");
+  CHECK(f.key == "contact.ball_ball.mu");
+  CHECK(f.lo == 0.2);
+  CHECK(f.hi == 1.0);
+  CHECK(f.start == 0.3);
+  CHECK(f.start_given);
+  CHECK(f.name() == "mu");
+  CHECK(!f.is_rolling());
+  const auto r = calib::parse_free("contact.ball_wall.mu_r=0:0.5");
+  CHECK(!r.start_given);
+  CHECK(r.name() == "ball_wall.mu_r");
+  CHECK(r.is_rolling());
+  CHECK_THROWS_AS(calib::parse_free("contact.ball_ball.mu"), InputError);
+  CHECK_THROWS_AS(calib::parse_free("contact.ball_ball.mu=0.2"), InputError);
+  CHECK_THROWS_AS(calib::parse_free("contact.ball_ball.mu=a:1"), InputError);
+}
+
+TEST_CASE("settings are checked before anything runs", "[calibration][setup]") {
+  calib::Settings s;
+  s.targets_file = "targets/x.csv";
+  calib::finish_settings(s);  // defaults: mu and mu_r
+  REQUIRE(s.free.size() == 2);
+  CHECK(s.free[0].key == "contact.ball_ball.mu");
+  CHECK(s.free[1].key == "contact.ball_ball.mu_r");
+  CHECK(s.name == "x");
+  CHECK(s.out_dir == "runs/calibration-x");
+  CHECK(s.optimizer.xtol_abs == 0.01);
+  auto bad = [](auto edit, const std::string& key, const std::string& reason) {
+    calib::Settings t;
+    t.targets_file = "targets/x.csv";
+    edit(t);
+    try {
+      calib::finish_settings(t);
+      FAIL("accepted: " << reason);
+    } catch (const InputError& e) {
+      INFO(e.what());
+      CHECK(e.key == key);
+      CHECK(std::string(e.what()).find(reason) != std::string::npos);
+    }
+  };
+  bad([](calib::Settings& t) { t.free = {calib::parse_free("contact.ball_ball.muu=0:1")}; },
+      "contact.ball_ball.muu", "did you mean 'contact.ball_ball.mu'");
+  bad([](calib::Settings& t) { t.free = {calib::parse_free("contact.ball_ball.mu=1:0.2")}; },
+      "contact.ball_ball.mu", "lower bound must be below");
+  bad([](calib::Settings& t) { t.free = {calib::parse_free("contact.ball_ball.mu=0.2:1:1.5")}; },
+      "contact.ball_ball.mu", "outside");
+  bad([](calib::Settings& t) { t.free = {calib::parse_free("case.seed=1:9")}; }, "case.seed",
+      "cannot be a free");
+  bad([](calib::Settings& t) { t.optimizer.algorithm = "newton"; }, "algorithm", "is not one of");
+  bad([](calib::Settings& t) { t.packing = "shared"; }, "packing", "is not one of deposit, specimen, own");
+  bad([](calib::Settings& t) { t.replicates = 1; }, "replicates", "must be >= 2");
+}
+
+TEST_CASE("a calibration TOML file", "[calibration][setup]") {
+  const std::string path = write_file("cal.toml",
+                                      "[calibration]\n"
+                                      "targets = \"t.csv\"\n"
+                                      "base = \"b.toml\"\n"
+                                      "max_evaluations = 12\n"
+                                      "packing = \"specimen\"\n"
+                                      "[calibration.set]\n"
+                                      "\"loading.shear_strain_max\" = 0.1\n"
+                                      "[[calibration.free]]\n"
+                                      "key = \"contact.ball_ball.mu\"\n"
+                                      "lo = 0.3\n"
+                                      "hi = 0.9\n");
+  calib::Settings s;
+  calib::read_settings_file(path, s);
+  const std::string dir = fs::path(path).parent_path().string();
+  CHECK(s.targets_file == dir + "/t.csv");
+  CHECK(s.base_file == dir + "/b.toml");
+  CHECK(s.optimizer.max_evaluations == 12);
+  CHECK(s.packing == "specimen");
+  REQUIRE(s.set.size() == 1);
+  CHECK(s.set[0].key == "loading.shear_strain_max");
+  CHECK(s.set[0].value == "0.1");
+  CHECK(s.set[0].line == 7);
+  REQUIRE(s.free.size() == 1);
+  CHECK(s.free[0].lo == 0.3);
+  CHECK(s.free[0].line == 9);
+
+  const std::string typo =
+      write_file("typo.toml", "[calibration]\ntargets = \"t.csv\"\nmax_evaluation = 12\n");
+  try {
+    calib::Settings t;
+    calib::read_settings_file(typo, t);
+    FAIL("typo accepted");
+  } catch (const InputError& e) {
+    INFO(e.what());
+    CHECK(e.line == 3);
+    CHECK(std::string(e.what()).find("did you mean 'calibration.max_evaluations'") != std::string::npos);
+  }
+}
