@@ -1,12 +1,12 @@
 #include "dem/world.hpp"
 
-#include "dem/hash.hpp"
-
 #include <omp.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+
+#include "dem/hash.hpp"
 
 namespace dem {
 
@@ -14,6 +14,8 @@ namespace {
 
 // Worlds smaller than this step on one thread: a thread team costs more than it saves there.
 constexpr Index kParallelMin = 1024;
+// particles per block of the wall-load sums (fixed: the sums must not depend on the thread count)
+constexpr Index kWallBlock = 512;
 
 struct Timer {
   Profile& p;
@@ -352,22 +354,44 @@ StepStatus step(World& w) {
         nb.wall_torque[q] = -ri * c->n.cross(out.shear) + out.moment;
       }
     }
-    for (Wall& wall : w.walls) {
+    // wall loads: partial sums over fixed blocks of particles (in parallel), then the blocks in order
+    const Index nblk = (n + kWallBlock - 1) / kWallBlock;
+    const std::size_t nw = w.walls.size();
+    auto& part = nb.wall_block_load;
+    if (part.size() != static_cast<std::size_t>(nblk) * nw)
+      part.assign(static_cast<std::size_t>(nblk) * nw, {});
+    auto& axis_point = nb.wall_axis_point;
+    axis_point.resize(nw);
+    for (std::size_t k = 0; k < nw; ++k) axis_point[k] = wall_axis_point(w.walls[k]);
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+    for (Index b = 0; b < nblk; ++b) {
+      NeighbourData::WallLoad* L = &part[static_cast<std::size_t>(b) * nw];
+      for (std::size_t k = 0; k < nw; ++k) L[k] = NeighbourData::WallLoad{};
+      const Index end = std::min<Index>(n, (b + 1) * kWallBlock);
+      for (Index i = b * kWallBlock; i < end; ++i)
+        for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
+          if (!nb.wall_active[q]) continue;
+          NeighbourData::WallLoad& l = L[nb.wall_id[q]];
+          l.force -= nb.wall_force[q];
+          // reaction of the ball's force (applied at x_i - R n, the ball's lever arm) and of its rolling
+          // moment: wall_torque[q] is the ball's torque about its centre, so this is exactly minus the
+          // ball's angular-momentum change about the axis point
+          l.torque -= (P.x[i] - axis_point[nb.wall_id[q]]).cross(nb.wall_force[q]) + nb.wall_torque[q];
+          ++l.contacts;
+        }
+    }
+    for (std::size_t k = 0; k < nw; ++k) {
+      Wall& wall = w.walls[k];
       wall.force.setZero();
       wall.torque.setZero();
       wall.contacts = 0;
-    }
-    for (Index i = 0; i < n; ++i)
-      for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
-        if (!nb.wall_active[q]) continue;
-        Wall& wall = w.walls[nb.wall_id[q]];
-        wall.force -= nb.wall_force[q];
-        // reaction of the ball's force (applied at x_i - R n, the ball's lever arm) and of its rolling
-        // moment: wall_torque[q] is the ball's torque about its centre, so this is exactly minus the
-        // ball's angular-momentum change about the axis point
-        wall.torque -= (P.x[i] - wall_axis_point(wall)).cross(nb.wall_force[q]) + nb.wall_torque[q];
-        ++wall.contacts;
+      for (Index b = 0; b < nblk; ++b) {
+        const NeighbourData::WallLoad& l = part[static_cast<std::size_t>(b) * nw + k];
+        wall.force += l.force;
+        wall.torque += l.torque;
+        wall.contacts += l.contacts;
       }
+    }
   }
 
   bool bad = false;

@@ -63,6 +63,14 @@ struct NeighbourData {
   std::vector<Vec3> wall_force;           // (Q) force on the ball [N]
   std::vector<Vec3> wall_point;           // (Q) contact point [m]
   std::vector<Vec3> wall_torque;          // (Q) torque on the ball [N m]
+  // wall loads of fixed blocks of particles (blocks x walls), summed block by block in order: the same
+  // sums for any thread count
+  struct WallLoad {
+    Vec3 force{0, 0, 0}, torque{0, 0, 0};
+    int contacts = 0;
+  };
+  std::vector<WallLoad> wall_block_load;
+  std::vector<Vec3> wall_axis_point;  // per wall, this step
   // rebuild bookkeeping
   std::vector<Vec3> x_ref;  // positions at the last rebuild
   std::vector<Vec3> wall_offset_ref;

@@ -42,4 +42,4 @@ ringshear_add_tests(calibration calibrator)
 add_test(NAME calibration_synthetic_recovery
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/calibration/recovery.sh $<TARGET_FILE:study_cli>
                  $<TARGET_FILE:calibrate_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-recovery)
-set_tests_properties(calibration_synthetic_recovery PROPERTIES LABELS calibration)
+set_tests_properties(calibration_synthetic_recovery PROPERTIES LABELS calibration RUN_SERIAL TRUE)
