@@ -73,8 +73,8 @@ int main(int argc, char** argv) {
   app.add_option("--fd-step", fd, "central-difference step, fraction of every range (default 0.1)");
   app.add_option("--morris-trajectories", trajectories, "Morris trajectories (default 10)");
   app.add_option("--packing", packing,
-                 "what every parameter set shares: deposit (default; consolidated at its own friction), "
-                 "specimen (fastest; friction switched when shear starts) or own (nothing)");
+                 "what every parameter set shares: specimen (default; the friction switches when shear "
+                 "starts), deposit (consolidated at its own friction) or own (nothing)");
   app.add_option("--out", s.out_dir, "results directory (default runs/calibration-<targets>)");
   app.add_option("--cache", ro.cache_dir, "prepared-specimen cache (default OUT/specimens)");
   app.add_option("--report-dir", s.report_dir, "where the report goes (default reports)");

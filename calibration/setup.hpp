@@ -52,11 +52,12 @@ struct Settings {
   OptimizerOptions optimizer;  // in unit coordinates: every parameter scaled to [0, 1] over its bounds
   double xtol = 0.01;          // fraction of each range
   double initial_step = 0.25;  // fraction of each range
-  // What every parameter set shares (common random numbers, see objective.hpp): "deposit" (the deposited
-  // bed, made at the base friction; each set consolidates it at its own friction), "specimen" (the whole
-  // prepared specimen, made at the base friction: cheapest, the friction changes when shear starts) or
-  // "own" (nothing shared: each set prepares from the cloud).
-  std::string packing = "deposit";
+  // What every parameter set shares (common random numbers, see objective.hpp): "specimen" (the default,
+  // as issue #5 asks: the whole prepared specimen, made at the base friction; the trial friction takes over
+  // when shear starts), "deposit" (only the deposited bed; each set lowers the platen, equilibrates and
+  // consolidates at its own friction, as the paper's protocol does, but the objective is then nearly as
+  // noisy as with fresh packings) or "own" (nothing shared: each set prepares from the cloud).
+  std::string packing = "specimen";
   std::string sensitivity = "local";
   int replicates = 3;    // packings (seeds) at the optimum for the noise of each metric, >= 2
   double fd_step = 0.1;  // central-difference step, fraction of each range
