@@ -138,6 +138,20 @@ CalibData load_calibration(const std::string& dir, std::vector<std::string>& war
     const double nan = std::nan("");
     for (const auto& k : d.free_keys) d.params.push_back({k, k, nan, nan, nan, nan, nan});
   }
+  if (fs::is_directory(fs::path(dir) / "cases")) {
+    std::set<std::string> specimens;
+    for (const auto& e : fs::directory_iterator(fs::path(dir) / "cases")) {
+      const fs::path st = e.path() / "status.csv";
+      if (!fs::exists(st)) continue;
+      const study::KeyValues kv = study::read_key_values(st.string());
+      if (kv.get("status") != "complete") continue;
+      ++d.cases_complete;
+      const double shear = kv.number("shear_wall_s");
+      if (std::isfinite(shear)) d.shear_wall_s += shear;
+      const double prep = kv.number("prep_wall_s");
+      if (std::isfinite(prep) && specimens.insert(kv.get("specimen_key")).second) d.prep_wall_s += prep;
+    }
+  }
   d.have_fit = optional_table(dir, "fit.csv", d.fit, warnings);
   d.have_sens = optional_table(dir, "sensitivity.csv", d.sens, warnings);
   d.have_corr = optional_table(dir, "correlation.csv", d.corr, warnings);
@@ -221,8 +235,11 @@ std::string section_summary(const CalibData& d) {
       "value{} ({} case{}) of {}, starting from the base configuration {}. The objective is "
       "J = Σ ((y_i − t_i)/σ_i)² over the targets (simulated metric y_i, target t_i, its uncertainty σ_i). "
       "The optimiser `{}` (at most {} evaluations, {} start{}) worked in unit coordinates over the bounds; "
-      "{} evaluations were made ({}), running {} simulations (the others were found in the cache) in a wall "
-      "time of {} over {} invocation(s) of calibrate. J went from {} at the start to {} at evaluation {} "
+      "{} evaluations were made ({}), running {} simulations in the invocation(s) that finished (the others "
+      "were found in "
+      "the cache) in a wall time of {} over {} invocation(s) of calibrate; in all, {} cases were simulated "
+      "({} of shear and {} of preparation, wall-clock, each specimen counted once, killed invocations "
+      "included). J went from {} at the start to {} at evaluation {} "
       "(termination: `{}`, {} optimiser "
       "evaluations){}. Sensitivity analysis: `{}`.\n\n",
       d.params.size(), d.params.size() == 1 ? "" : "s", param_list(d), d.outputs.size(),
@@ -230,9 +247,10 @@ std::string section_summary(const CalibData& d) {
       code(d.meta.get("targets_file")), base, d.meta.get("algorithm", "?"),
       d.meta.get("max_evaluations", "?"), d.meta.get("starts", "?"), d.meta.get("starts") == "1" ? "" : "s",
       d.evals.rows.size(), purposes.empty() ? "none" : purposes, r.get("simulations", "?"),
-      seconds(r.number("wall_s")), r.get("invocations", "1"), num(r.number("J_start")),
-      num(r.number("J_best")), r.get("best_eval", "?"), r.get("termination", "?"),
-      r.get("optimiser_evaluations", "?"), best.empty() ? "" : "; best point " + best, d.sensitivity());
+      seconds(r.number("wall_s")), r.get("invocations", "1"), d.cases_complete, seconds(d.shear_wall_s),
+      seconds(d.prep_wall_s), num(r.number("J_start")), num(r.number("J_best")), r.get("best_eval", "?"),
+      r.get("termination", "?"), r.get("optimiser_evaluations", "?"),
+      best.empty() ? "" : "; best point " + best, d.sensitivity());
   return o;
 }
 

@@ -34,6 +34,10 @@ struct CalibData {
   bool have_fit = false, have_sens = false, have_corr = false, have_morris = false;
   bool have_warnings_file = false;
   std::vector<std::string> calib_warnings;  // warnings.txt, one per non-empty line
+  // totals over the case directories (every invocation, killed ones too): finished cases, the sum of their
+  // shear wall times, and the preparation wall time of each distinct specimen once
+  int cases_complete = 0;
+  double shear_wall_s = 0, prep_wall_s = 0;
 
   std::vector<std::string> all(const std::string& key) const;  // every value of a repeated meta key
   std::string sensitivity() const { return meta.get("sensitivity", "?"); }
