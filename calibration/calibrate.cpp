@@ -50,26 +50,65 @@ CalibrationResult run_calibration(Evaluator& ev) {
   r.J_start = first.J;
   r.start_cases = first.case_ids;
 
-  // 1. optimise, in unit coordinates
+  // 1. optimise, in unit coordinates; 2. central differences at the optimum. A DEM objective is rough:
+  //    when a central-difference point is better than the optimum, the optimiser stopped in a local dip,
+  //    and it restarts from that point with the central-difference step as its first step (at most
+  //    `restarts` times).
   const Objective f = [&](const std::vector<double>& u) { return ev.evaluate({to_p(u)}, "optimise")[0].J; };
-  const OptimizerResult o =
-      minimize(f, u0, std::vector<double>(n, 0.0), std::vector<double>(n, 1.0), s.optimizer);
-  r.termination = o.termination;
-  r.optimiser_evaluations = o.evaluations;
-  // the best evaluation seen (the optimiser's answer, looked up in the history)
-  r.J_best = std::numeric_limits<double>::infinity();
-  for (const Evaluation& e : ev.history())
-    if ((e.purpose == "optimise" || e.purpose == "start") && e.J < r.J_best) {
-      r.J_best = e.J;
-      r.best = e.p;
-      r.best_index = e.index;
-      r.y_best = e.y;
-      r.best_cases = e.case_ids;
-    }
-
   const std::size_t m = ev.targets().targets.size();
+  r.fd_step.resize(n);
+  for (std::size_t k = 0; k < n; ++k) r.fd_step[k] = s.fd_step * range[k];
+  std::vector<Evaluation> jac_evals;
+  const BatchFn batch = [&](const std::vector<std::vector<double>>& pts) {
+    std::vector<std::vector<double>> ys;
+    jac_evals = ev.evaluate(pts, "jacobian");
+    for (const auto& e : jac_evals) {
+      if (!e.ok) throw std::runtime_error("a central-difference case failed: " + e.failure);
+      ys.push_back(e.y);
+    }
+    return ys;
+  };
+  OptimizerOptions oo = s.optimizer;
+  Jacobian jac;
+  for (int round = 0;; ++round) {
+    const OptimizerResult o = minimize(f, u0, std::vector<double>(n, 0.0), std::vector<double>(n, 1.0), oo);
+    r.termination = o.termination;
+    r.optimiser_evaluations += o.evaluations;
+    // the best evaluation seen (the optimiser's answer, looked up in the history)
+    r.J_best = std::numeric_limits<double>::infinity();
+    for (const Evaluation& e : ev.history())
+      if ((e.purpose == "optimise" || e.purpose == "start") && e.J < r.J_best) {
+        r.J_best = e.J;
+        r.best = e.p;
+        r.best_index = e.index;
+        r.y_best = e.y;
+        r.best_cases = e.case_ids;
+      }
+    if (s.sensitivity == "none") break;
+    jac = central_jacobian(batch, r.best, r.fd_step, lo, hi);
+    const Evaluation* better = nullptr;
+    for (const auto& e : jac_evals)
+      if (e.ok && e.J < r.J_best && (!better || e.J < better->J)) better = &e;
+    if (!better) break;
+    std::string where;
+    for (std::size_t k = 0; k < n; ++k) where += (k ? ", " : "") + s.free[k].name() + " = " + g(better->p[k]);
+    if (round >= s.restarts) {
+      r.warnings.push_back("a central-difference point (" + where + ", J = " + g(better->J) +
+                           ") is better than the optimum (J = " + g(r.J_best) +
+                           "): the objective is rough and the optimiser stopped in a local minimum; more "
+                           "restarts (--restarts), --starts or a global --algorithm may find a better one");
+      break;
+    }
+    if (ev.log)
+      ev.log("restart " + std::to_string(round + 1) + ": the central-difference point " + where +
+             " (J = " + g(better->J) + ") is better than the optimum (J = " + g(r.J_best) + ")");
+    for (std::size_t k = 0; k < n; ++k) u0[k] = (better->p[k] - lo[k]) / range[k];
+    oo.initial_step.assign(n, s.fd_step);
+    ++r.restarts;
+  }
+
   if (s.sensitivity != "none") {
-    // 2. noise of every metric over replicate packings at the optimum (seed offsets 0 .. R-1; 0 is cached)
+    // 3. noise of every metric over replicate packings at the optimum (seed offsets 0 .. R-1; 0 is cached)
     std::vector<int> seeds;
     for (int k = 0; k < s.replicates; ++k) seeds.push_back(k);
     const auto reps = ev.evaluate_seeds(r.best, seeds, "noise");
@@ -81,18 +120,6 @@ CalibrationResult run_calibration(Evaluator& ev) {
     else
       r.warnings.push_back("fewer than two replicate packings finished: no noise estimate");
 
-    // 3. central differences at the optimum, all points in one batch
-    r.fd_step.resize(n);
-    for (std::size_t k = 0; k < n; ++k) r.fd_step[k] = s.fd_step * range[k];
-    const BatchFn batch = [&](const std::vector<std::vector<double>>& pts) {
-      std::vector<std::vector<double>> ys;
-      for (const auto& e : ev.evaluate(pts, "jacobian")) {
-        if (!e.ok) throw std::runtime_error("a central-difference case failed: " + e.failure);
-        ys.push_back(e.y);
-      }
-      return ys;
-    };
-    const Jacobian jac = central_jacobian(batch, r.best, r.fd_step, lo, hi);
     r.jacobian = jac.J;
     r.one_sided = jac.one_sided;
     r.sensitivity = normalised_sensitivities(jac.J, r.best, r.y_best);
@@ -221,10 +248,11 @@ void write_result_tables(const Evaluator& ev, const CalibrationResult& r, const 
   dem::write_file_atomic(dir + "/runs.csv", runs);
   std::string res = "key,value\nJ_start," + g(r.J_start) + "\nJ_best," + g(r.J_best) + "\nbest_eval," +
                     std::to_string(r.best_index) + "\ntermination," + r.termination +
-                    "\noptimiser_evaluations," + std::to_string(r.optimiser_evaluations) + "\nsimulations," +
-                    std::to_string(sims_total) + "\nwall_s," + g(wall_total) + "\ninvocations," +
-                    std::to_string(invocations) + "\nsimulations_this_run," + std::to_string(r.simulations) +
-                    "\nwall_s_this_run," + g(r.wall_s) + "\n";
+                    "\noptimiser_evaluations," + std::to_string(r.optimiser_evaluations) + "\nrestarts," +
+                    std::to_string(r.restarts) + "\nsimulations," + std::to_string(sims_total) + "\nwall_s," +
+                    g(wall_total) + "\ninvocations," + std::to_string(invocations) +
+                    "\nsimulations_this_run," + std::to_string(r.simulations) + "\nwall_s_this_run," +
+                    g(r.wall_s) + "\n";
   auto join = [](const std::vector<std::string>& v) {
     std::string o;
     for (const auto& x : v) o += (o.empty() ? "" : ";") + x;

@@ -19,6 +19,7 @@ struct CalibrationResult {
   double J_start = 0, J_best = 0;
   std::string termination;
   int optimiser_evaluations = 0;
+  int restarts = 0;                                  // local restarts from a better central-difference point
   int best_index = 0;                                // evaluation index of the best point
   std::vector<std::string> start_cases, best_cases;  // case ids (per target case) of the start and the best
   // at the optimum (empty when sensitivity = none)

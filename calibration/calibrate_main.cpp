@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
   std::string targets, base, config;
   std::vector<std::string> frees, sets;
   std::string algorithm, sensitivity;
-  int max_evals = 0, starts = 0, replicates = 0, trajectories = 0;
+  int max_evals = 0, starts = 0, replicates = 0, trajectories = 0, restarts = -1;
   double max_seconds = -1, xtol = -1, step = -1, fd = -1;
   bool dry = false, quiet = false;
   std::string packing;
@@ -71,6 +71,8 @@ int main(int argc, char** argv) {
   app.add_option("--sensitivity", sensitivity, "local (default), morris, none");
   app.add_option("--replicates", replicates, "packings for the noise at the optimum (default 3)");
   app.add_option("--fd-step", fd, "central-difference step, fraction of every range (default 0.1)");
+  app.add_option("--restarts", restarts,
+                 "local restarts when a central-difference point beats the optimum (default 2)");
   app.add_option("--morris-trajectories", trajectories, "Morris trajectories (default 10)");
   app.add_option("--packing", packing,
                  "what every parameter set shares: specimen (default; the friction switches when shear "
@@ -145,6 +147,7 @@ int main(int argc, char** argv) {
     if (!sensitivity.empty()) s.sensitivity = sensitivity;
     if (replicates > 0) s.replicates = replicates;
     if (fd > 0) s.fd_step = fd;
+    if (restarts >= 0) s.restarts = restarts;
     if (trajectories > 0) s.morris_trajectories = trajectories;
     if (!packing.empty()) s.packing = packing;
     calib::finish_settings(s);
@@ -216,8 +219,9 @@ int main(int argc, char** argv) {
           std::to_string(fs.optimizer.max_evaluations) + "\nstarts," + std::to_string(fs.optimizer.starts) +
           "\nxtol," + std::to_string(fs.xtol) + "\ninitial_step," + std::to_string(fs.initial_step) +
           "\nsensitivity," + fs.sensitivity + "\nreplicates," + std::to_string(fs.replicates) + "\nfd_step," +
-          std::to_string(fs.fd_step) + "\nmorris_trajectories," + std::to_string(fs.morris_trajectories) +
-          "\nmorris_levels," + std::to_string(fs.morris_levels) + "\npacking," + fs.packing + "\n";
+          std::to_string(fs.fd_step) + "\nrestarts," + std::to_string(fs.restarts) +
+          "\nmorris_trajectories," + std::to_string(fs.morris_trajectories) + "\nmorris_levels," +
+          std::to_string(fs.morris_levels) + "\npacking," + fs.packing + "\n";
       for (const auto& o : fs.set) meta += "set," + csv_cell(o.key + "=" + o.value) + "\n";
       for (const auto& n : ev.notes()) meta += "note," + csv_cell(n) + "\n";
       dem::write_file_atomic(fs.out_dir + "/calibration.csv", meta);

@@ -95,6 +95,7 @@ void read_settings_file(const std::string& path, Settings& s) {
   s.sensitivity = cal->string("sensitivity", s.sensitivity);
   s.replicates = static_cast<int>(cal->integer("replicates", s.replicates));
   s.fd_step = cal->number("fd_step", s.fd_step);
+  s.restarts = static_cast<int>(cal->integer("restarts", s.restarts));
   s.morris_trajectories = static_cast<int>(cal->integer("morris_trajectories", s.morris_trajectories));
   s.morris_levels = static_cast<int>(cal->integer("morris_levels", s.morris_levels));
   if (auto set = cal->table("set")) {
@@ -185,6 +186,7 @@ void finish_settings(Settings& s) {
        "must be in (0, 0.5]: a fraction of each range");
   need(s.replicates >= 2, "replicates", "must be >= 2 (the noise needs at least two packings)");
   need(s.fd_step > 0 && s.fd_step <= 0.5, "fd_step", "must be in (0, 0.5]: a fraction of each range");
+  need(s.restarts >= 0, "restarts", "must be >= 0");
   need(s.morris_trajectories >= 2, "morris_trajectories", "must be >= 2");
   need(s.morris_levels >= 2 && s.morris_levels % 2 == 0, "morris_levels", "must be an even number >= 2");
   s.optimizer.xtol_rel = 0.0;

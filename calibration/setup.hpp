@@ -61,6 +61,7 @@ struct Settings {
   std::string sensitivity = "local";
   int replicates = 3;    // packings (seeds) at the optimum for the noise of each metric, >= 2
   double fd_step = 0.1;  // central-difference step, fraction of each range
+  int restarts = 2;      // local restarts when a central-difference point beats the optimum
   int morris_trajectories = 10;
   int morris_levels = 4;
   std::string name;     // calibration name (default: the targets file's stem)

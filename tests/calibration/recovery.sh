@@ -73,8 +73,15 @@ awk -v a="$bestr" -v t="$tol_mur" 'BEGIN { exit !(a - 0.25 <= t && 0.25 - a <= t
 
 # 5. local sensitivity on top: optimiser evaluations all cached
 "$calibrate" "${args[@]}" --sensitivity local --replicates 2 > "$work/run3.log" 2>&1 || fail "sensitivity: $(tail -5 "$work/run3.log")"
-ran=$(awk -F, 'NR > 1 && ($2 == "start" || $2 == "optimise") { s += $8 } END { print s + 0 }' "$work/cal/evaluations.csv")
-[ "$ran" = "0" ] || fail "the sensitivity run recomputed $ran optimiser simulations"
+# the evaluations of the optimisation before are all found in the cache (a restart from a better
+# central-difference point may add new ones after them)
+ran=$(awk -F, -v n="$evals" 'NR > 1 && NR <= n + 1 { s += $8 } END { print s + 0 }' "$work/cal/evaluations.csv")
+[ "$ran" = "0" ] || fail "the sensitivity run recomputed $ran simulations of the first $evals evaluations"
+best=$(grep '^contact.ball_ball.mu,' "$work/cal/parameters.csv" | cut -d, -f6)
+bestr=$(grep '^contact.ball_ball.mu_r,' "$work/cal/parameters.csv" | cut -d, -f6)
+echo "   after the sensitivity run ($(grep '^restarts,' "$work/cal/result.csv" | cut -d, -f2) restart(s)): mu = $best, mu_r = $bestr, J = $(grep '^J_best,' "$work/cal/result.csv" | cut -d, -f2)"
+awk -v a="$best" -v t="$tol_mu" 'BEGIN { exit !(a - 0.5 <= t && 0.5 - a <= t) }' || fail "mu = $best not within $tol_mu of 0.5"
+awk -v a="$bestr" -v t="$tol_mur" 'BEGIN { exit !(a - 0.25 <= t && 0.25 - a <= t) }' || fail "mu_r = $bestr not within $tol_mur of 0.25"
 se=$(grep '^contact.ball_ball.mu,' "$work/cal/parameters.csv" | cut -d, -f7)
 [ -n "$se" ] || fail "no standard error for mu"
 report="$work/reports/calibration-targets.md"
