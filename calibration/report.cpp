@@ -241,7 +241,7 @@ std::string section_summary(const CalibData& d) {
       "({} of shear and {} of preparation, wall-clock, each specimen counted once, killed invocations "
       "included). J went from {} at the start to {} at evaluation {} "
       "(termination: `{}`, {} optimiser "
-      "evaluations){}. Sensitivity analysis: `{}`.\n\n",
+      "evaluations, {} restart(s) from a better central-difference point){}. Sensitivity analysis: `{}`.\n\n",
       d.params.size(), d.params.size() == 1 ? "" : "s", param_list(d), d.outputs.size(),
       d.outputs.size() == 1 ? "" : "s", cases.size(), cases.size() == 1 ? "" : "s",
       code(d.meta.get("targets_file")), base, d.meta.get("algorithm", "?"),
@@ -249,7 +249,7 @@ std::string section_summary(const CalibData& d) {
       d.evals.rows.size(), purposes.empty() ? "none" : purposes, r.get("simulations", "?"),
       seconds(r.number("wall_s")), r.get("invocations", "1"), d.cases_complete, seconds(d.shear_wall_s),
       seconds(d.prep_wall_s), num(r.number("J_start")), num(r.number("J_best")), r.get("best_eval", "?"),
-      r.get("termination", "?"), r.get("optimiser_evaluations", "?"),
+      r.get("termination", "?"), r.get("optimiser_evaluations", "?"), r.get("restarts", "0"),
       best.empty() ? "" : "; best point " + best, d.sensitivity());
   return o;
 }
