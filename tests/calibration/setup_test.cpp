@@ -21,7 +21,7 @@ std::string write_file(const std::string& name, const std::string& body) {
 }
 }  // namespace
 
-TEST_CASE("--free key=lo:hi[:start]", "[calibration][setup]") {
+TEST_CASE("free parameters: key=lo:hi[:start] as given to --free", "[calibration][setup]") {
   const auto f = calib::parse_free("contact.ball_ball.mu=0.2:1.0:0.3");
   CHECK(f.key == "contact.ball_ball.mu");
   CHECK(f.lo == 0.2);
