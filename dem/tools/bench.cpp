@@ -57,22 +57,51 @@ std::string run_bench(const BenchOptions& opt) {
   run_steps(w, opt.settle_steps);
   // keep confining, but slower, while timing
   for (Wall& wall : w.walls) wall.motion.velocity *= 0.25;
-  w.profile.clear();
-  const double t0 = omp_get_wtime();
-  const StepStatus st = run_steps(w, opt.steps);
-  const double elapsed = omp_get_wtime() - t0;
+  struct Timed {
+    double seconds = 1e300;
+    Profile profile;
+    StepStatus status = StepStatus::ok;
+  };
+  auto time_once = [&](int threads) {
+    if (threads > 0) omp_set_num_threads(threads);
+    w.profile.clear();
+    const double t0 = omp_get_wtime();
+    Timed t;
+    t.status = run_steps(w, opt.steps);
+    t.seconds = omp_get_wtime() - t0;
+    t.profile = w.profile;
+    for (Wall& wall : w.walls) wall.motion.velocity = -wall.motion.velocity;  // compress, release, ...
+    return t;
+  };
+  const int threads = omp_get_max_threads();
+  Timed best, best1;
+  StepStatus st = StepStatus::ok;
+  for (int k = 0; k < std::max(1, opt.repeats); ++k) {
+    if (opt.compare_with > 0) {
+      const Timed one = time_once(1);
+      if (one.seconds < best1.seconds) best1 = one;
+      if (one.status != StepStatus::ok) st = one.status;
+    }
+    const Timed many = time_once(opt.compare_with > 0 ? opt.compare_with : threads);
+    if (many.seconds < best.seconds) best = many;
+    if (many.status != StepStatus::ok) st = many.status;
+  }
   const double ps = double(opt.particles) * double(opt.steps);
-  auto us = [&](Stage s) { return w.profile.seconds[static_cast<int>(s)] / ps * 1e6; };
+  auto us = [&](Stage s) { return best.profile.seconds[static_cast<int>(s)] / ps * 1e6; };
   const double cn = 2.0 * double(active_pair_contacts(w)) / double(opt.particles);
   std::ostringstream o;
   o.precision(4);
-  o << "us_per_particle_step=" << elapsed / ps * 1e6 << " threads=" << omp_get_max_threads()
-    << " particles=" << opt.particles << " steps=" << opt.steps << " dt_s=" << w.dt << " cn=" << cn
+  o << "us_per_particle_step=" << best.seconds / ps * 1e6 << " threads=" << omp_get_max_threads()
+    << " particles=" << opt.particles << " steps=" << opt.steps << " repeats=" << std::max(1, opt.repeats)
+    << " dt_s=" << w.dt << " cn=" << cn
     << " pairs_per_particle=" << double(w.nb.pair_j.size()) / double(opt.particles)
-    << " rebuilds=" << w.profile.rebuilds << " skin_m=" << w.nb.skin
+    << " rebuilds=" << best.profile.rebuilds << " skin_m=" << w.nb.skin
     << " neighbours=" << us(Stage::neighbours) << " contact_forces=" << us(Stage::contact_forces)
     << " walls=" << us(Stage::walls) << " gather_integrate=" << us(Stage::gather_integrate)
-    << " move_walls=" << us(Stage::move_walls) << " status=" << (st == StepStatus::ok ? "ok" : "non_finite");
+    << " move_walls=" << us(Stage::move_walls);
+  if (opt.compare_with > 0)
+    o << " us_1_thread=" << best1.seconds / ps * 1e6 << " speedup=" << best1.seconds / best.seconds;
+  o << " status=" << (st == StepStatus::ok ? "ok" : "non_finite");
   return o.str();
 }
 

@@ -29,6 +29,12 @@ int main(int argc, char** argv) {
   bench->add_option("--particles", bo.particles, "number of particles")->check(CLI::PositiveNumber);
   bench->add_option("--skin", bo.skin_factor, "Verlet skin / radius (0 = default 0.3)");
   bench->add_option("--threads", threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)");
+  bench->add_option("--repeats", bo.repeats, "timed runs; the fastest is reported (default 1)")
+      ->check(CLI::PositiveNumber);
+  bench
+      ->add_option("--compare-with", bo.compare_with,
+                   "time 1 thread and this many threads alternately on the same packing; adds speedup=")
+      ->check(CLI::PositiveNumber);
 
   CLI11_PARSE(app, argc, argv);
   if (threads > 0) omp_set_num_threads(threads);
