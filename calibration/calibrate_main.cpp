@@ -28,10 +28,6 @@
 
 namespace {
 
-bool launched_by_mpirun() {
-  return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK");
-}
-
 std::string csv_cell(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
   std::string o = "\"";
@@ -156,7 +152,7 @@ int main(int argc, char** argv) {
     bool mpi = false;
     int rank = 0;
 #ifdef RINGSHEAR_HAVE_MPI
-    if (launched_by_mpirun() && !dry) {
+    if (study::launched_by_mpirun() && !dry) {
       MPI_Init(&argc, &argv);
       MPI_Comm_rank(MPI_COMM_WORLD, &rank);
       mpi = true;

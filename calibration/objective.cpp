@@ -90,6 +90,9 @@ Evaluator::Evaluator(Settings s, TargetSet targets, study::RunOptions run, bool 
                          "RF case, but mu_r = 0 in the base config " + s_.base_file +
                              " and it is not free: free contact.ball_ball.mu_r or set it in the base");
     }
+    std::vector<double> v;  // the free keys' values in this case's reference (for the preparation keys)
+    for (const auto& f : s_.free) v.push_back(config_value(ref, f.key));
+    reference_free_.push_back(std::move(v));
     reference_.push_back(ref);
   }
   // every case must resolve at the start and at both corners of the box; say which free keys change what
@@ -182,7 +185,7 @@ rs::Overrides Evaluator::case_overrides(std::size_t c, const std::vector<double>
     add(f.key, rs::toml_number(p[k]), "free parameter " + f.key);
     const std::string pk = preparation_key(f.key);
     if (pk.empty()) continue;
-    const std::string base = rs::toml_number(config_value(ref, f.key));
+    const std::string base = rs::toml_number(reference_free_[c][k]);
     if (s_.packing == "specimen") add(pk, base, "common specimen for " + f.key);
     // the deposition has no rolling resistance: only mu matters to it
     if (s_.packing == "deposit" && !f.is_rolling())
@@ -232,7 +235,8 @@ std::vector<Evaluation> Evaluator::run_batch(const std::vector<std::pair<std::ve
     for (std::size_t c = 0; c < cases_.size(); ++c) {
       study::Case sc;
       sc.overrides = case_overrides(c, p, seed);
-      sc.config = case_config(c, p, seed);
+      sc.config = rs::read_config(s_.base_file, sc.overrides);
+      sc.config.name = kPlanName;
       sc.config_hash = rs::config_hash(sc.config);
       sc.specimen_key = rs::specimen_key(sc.config);
       sc.id = cases_[c].label() + "-" + sc.config_hash.substr(0, 10);

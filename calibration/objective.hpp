@@ -80,6 +80,7 @@ class Evaluator {
   TargetSet t_;
   std::vector<TargetCase> cases_;
   std::vector<dem::ringshear::RingShearConfig> reference_;  // per case, at the base values
+  std::vector<std::vector<double>> reference_free_;         // per case, the free keys' values there
   study::RunOptions run_;
   bool mpi_ = false;
   std::vector<Evaluation> history_;

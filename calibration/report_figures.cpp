@@ -1,12 +1,8 @@
 // The figures of the calibration report: the gnuplot runner for whole scripts (log-scale objective, bar
 // charts), section 2 (objective and parameters against the evaluation) and section 5 (q-gamma curves of
 // the fitted cases at the start and at the best point).
-#include <fcntl.h>
 #include <fmt/format.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <toml++/toml.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -18,8 +14,6 @@
 #include "calibration/report_sections.hpp"
 #include "dem/checkpoint.hpp"
 #include "study/report_sections.hpp"
-
-extern char** environ;
 
 namespace calib::report_detail {
 
@@ -41,41 +35,9 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 ScriptPlotter::ScriptPlotter(study::PlotSettings settings, std::string fig_dir, std::string rel_dir)
     : settings_(std::move(settings)), fig_dir_(std::move(fig_dir)), rel_dir_(std::move(rel_dir)) {}
 
-// As study::Plotter::run: the script writes a temporary SVG, renamed when gnuplot succeeded.
 bool ScriptPlotter::run(const std::string& file, const std::function<std::string(const std::string&)>& script,
                         std::string& error) const {
-  const fs::path dir(fig_dir_);
-  fs::create_directories(dir);
-  const std::string svg = (dir / file).string();
-  const std::string tmp = svg + ".tmp", gp = svg + ".gp.tmp", log = svg + ".log.tmp";
-  dem::write_file_atomic(gp, script(tmp));
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
-  std::string exe = settings_.gnuplot;
-  std::vector<char*> argv{exe.data(), const_cast<char*>(gp.c_str()), nullptr};
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  int status = 0;
-  const bool ran = rc == 0 && waitpid(pid, &status, 0) == pid;
-  std::error_code ec;
-  const bool ok = ran && WIFEXITED(status) && WEXITSTATUS(status) == 0 && fs::file_size(tmp, ec) > 0 && !ec;
-  if (ok) {
-    fs::rename(tmp, svg);
-  } else {
-    std::ifstream in(log);
-    std::string first;
-    std::getline(in, first);
-    error = !ran ? "could not start " + exe
-                 : fmt::format("gnuplot failed (exit {}){}", WIFEXITED(status) ? WEXITSTATUS(status) : -1,
-                               first.empty() ? "" : ": " + first);
-  }
-  fs::remove(tmp, ec);
-  fs::remove(gp, ec);
-  fs::remove(log, ec);
-  return ok;
+  return study::run_gnuplot(settings_.gnuplot, (fs::path(fig_dir_) / file).string(), script, error);
 }
 
 std::string ScriptPlotter::render(const std::string& file,

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 #include "dem/checkpoint.hpp"
@@ -113,18 +114,17 @@ std::string gnuplot_script(const Figure& f, const std::string& svg_path) {
 Plotter::Plotter(PlotSettings settings, std::string fig_dir, std::string rel_dir)
     : settings_(std::move(settings)), fig_dir_(std::move(fig_dir)), rel_dir_(std::move(rel_dir)) {}
 
-bool Plotter::run(const Figure& f, std::string& error) const {
-  const fs::path dir(fig_dir_);
-  fs::create_directories(dir);
-  const std::string svg = (dir / f.file).string();
-  const std::string tmp = svg + ".tmp", script = svg + ".gp.tmp", log = svg + ".log.tmp";
-  dem::write_file_atomic(script, gnuplot_script(f, tmp));
+bool run_gnuplot(const std::string& gnuplot, const std::string& svg,
+                 const std::function<std::string(const std::string&)>& script, std::string& error) {
+  fs::create_directories(fs::path(svg).parent_path());
+  const std::string tmp = svg + ".tmp", gp = svg + ".gp.tmp", log = svg + ".log.tmp";
+  dem::write_file_atomic(gp, script(tmp));
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
-  std::string exe = settings_.gnuplot;
-  std::vector<char*> argv{exe.data(), const_cast<char*>(script.c_str()), nullptr};
+  std::string exe = gnuplot;
+  std::vector<char*> argv{exe.data(), const_cast<char*>(gp.c_str()), nullptr};
   pid_t pid = 0;
   const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
@@ -143,9 +143,15 @@ bool Plotter::run(const Figure& f, std::string& error) const {
                                first.empty() ? "" : ": " + first);
   }
   fs::remove(tmp, ec);
-  fs::remove(script, ec);
+  fs::remove(gp, ec);
   fs::remove(log, ec);
   return ok;
+}
+
+bool Plotter::run(const Figure& f, std::string& error) const {
+  return run_gnuplot(
+      settings_.gnuplot, (fs::path(fig_dir_) / f.file).string(),
+      [&](const std::string& tmp) { return gnuplot_script(f, tmp); }, error);
 }
 
 std::string Plotter::render(const Figure& f, const std::string& caption,

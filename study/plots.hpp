@@ -5,6 +5,7 @@
 // line in the report and in the caller's warnings.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,11 @@ PlotSettings detect_gnuplot(bool force_off);
 std::string find_on_path(const std::string& name);  // "" when not found
 
 std::string gnuplot_script(const Figure& f, const std::string& svg_path);
+
+// Runs gnuplot on script(tmp_svg) and renames tmp_svg to svg when gnuplot succeeded and wrote it, so
+// that a figure on disk is always complete; otherwise false with the reason in `error`.
+bool run_gnuplot(const std::string& gnuplot, const std::string& svg,
+                 const std::function<std::string(const std::string&)>& script, std::string& error);
 std::string gnuplot_quote(const std::string& s);  // '...' with '' for '
 
 class Plotter {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -160,6 +161,10 @@ std::string build_summary(const Plan& plan, const std::string& study_dir) {
          "," + kv["commit"] + "," + wb + "," + kv["threads"] + "\n";
   }
   return o;
+}
+
+bool launched_by_mpirun() {
+  return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK");
 }
 
 StudyOutcome run_study(const Plan& plan, const RunOptions& opt) {

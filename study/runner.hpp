@@ -38,6 +38,8 @@ StudyOutcome run_study(const Plan& plan, const RunOptions& opt);
 // MPI runner: call on every rank between MPI_Init and MPI_Finalize; with one rank it is run_study.
 StudyOutcome run_study_mpi(const Plan& plan, const RunOptions& opt);
 bool mpi_available();
+// True when this process was started by mpirun/mpiexec (OpenMPI, PMI or PMIx environment).
+bool launched_by_mpirun();
 
 // summary.csv of a study directory from its case directories (public for `study report` and tests).
 std::string build_summary(const Plan& plan, const std::string& study_dir);

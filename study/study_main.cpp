@@ -25,10 +25,6 @@
 
 namespace {
 
-bool launched_by_mpirun() {
-  return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK");
-}
-
 int rank_of_world() {
 #ifdef RINGSHEAR_HAVE_MPI
   int initialized = 0;
@@ -107,11 +103,11 @@ int main(int argc, char** argv) {
       return 0;
     }
 #ifdef RINGSHEAR_HAVE_MPI
-    const bool mpi = launched_by_mpirun();
+    const bool mpi = study::launched_by_mpirun();
     if (mpi) MPI_Init(&argc, &argv);
 #else
     const bool mpi = false;
-    if (launched_by_mpirun())
+    if (study::launched_by_mpirun())
       std::fprintf(stderr, "warning: built without MPI; running everything in this process\n");
 #endif
     const bool tty = isatty(STDERR_FILENO);
