@@ -26,20 +26,32 @@ Mat3 cylindrical_basis(const Vec3& x, const Vec3& axis_point, const Vec3& axis) 
 }
 }  // namespace
 
-Mat3 contact_stress(const World& w, double volume, const StressOptions& opt) {
-  if (!(volume > 0.0)) throw DemError("contact_stress: volume must be > 0");
+StressSums contact_stress_sums(const World& w, const StressOptions& opt) {
   const Particles& P = w.particles;
   const NeighbourData& nb = w.nb;
-  Mat3 sum = Mat3::Zero();
-  if (!nb.valid) return sum;
+  StressSums out;
+  if (!nb.valid) return out;
   const bool cyl = opt.frame == StressFrame::cylindrical;
-  auto add = [&](const Vec3& f, const Vec3& l, const Vec3& point) {
+  const Vec3 ez = opt.axis.normalized();
+  // fraction of the branch from a to a + l inside the slab
+  auto slab_weight = [&](const Vec3& a, const Vec3& l) {
+    const double s1 = (a - opt.axis_point).dot(ez), ds = l.dot(ez);
+    const double lo = std::min(s1, s1 + ds), hi = std::max(s1, s1 + ds);
+    if (hi - lo <= 0.0) return (s1 >= opt.slab_lo && s1 <= opt.slab_hi) ? 1.0 : 0.0;
+    return std::max(0.0, std::min(hi, opt.slab_hi) - std::max(lo, opt.slab_lo)) / (hi - lo);
+  };
+  auto add = [&](Mat3& sum, const Vec3& f, const Vec3& a, const Vec3& l, const Vec3& point) {
     if (opt.inside && !opt.inside(point)) return;
+    double wgt = 1.0;
+    if (opt.use_slab) {
+      wgt = slab_weight(a, l);
+      if (wgt == 0.0) return;
+    }
     if (cyl) {
       const Mat3 b = cylindrical_basis(point, opt.axis_point, opt.axis);
-      sum += (b * f) * (b * l).transpose();
+      sum -= wgt * ((b * f) * (b * l).transpose());
     } else {
-      sum += f * l.transpose();
+      sum -= wgt * (f * l.transpose());
     }
   };
   for (Index i = 0; i < P.size(); ++i) {
@@ -50,15 +62,20 @@ Mat3 contact_stress(const World& w, double volume, const StressOptions& opt) {
       const Vec3 f = -nb.pair_force[p];  // force on j by i
       const double ln = l.norm();
       const Vec3 point = P.x[i] + l * (P.radius[i] / (P.radius[i] + P.radius[j])) * (ln > 0 ? 1.0 : 0.0);
-      add(f, l, point);
+      add(out.ball_ball, f, P.x[i], l, point);
     }
-    if (opt.include_walls)
-      for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
-        if (!nb.wall_active[q]) continue;
-        add(-nb.wall_force[q], nb.wall_point[q] - P.x[i], nb.wall_point[q]);
-      }
+    for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
+      if (!nb.wall_active[q]) continue;
+      add(out.walls, -nb.wall_force[q], P.x[i], nb.wall_point[q] - P.x[i], nb.wall_point[q]);
+    }
   }
-  return -sum / volume;
+  return out;
+}
+
+Mat3 contact_stress(const World& w, double volume, const StressOptions& opt) {
+  if (!(volume > 0.0)) throw DemError("contact_stress: volume must be > 0");
+  const StressSums s = contact_stress_sums(w, opt);
+  return (opt.include_walls ? Mat3(s.ball_ball + s.walls) : s.ball_ball) / volume;
 }
 
 double deviatoric_stress_q(const Mat3& s) {

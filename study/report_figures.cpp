@@ -77,8 +77,11 @@ const char* kStyleNote =
 std::string section_fig3(const Context& c) {
   std::string o = "## 2. Deviatoric stress and volumetric strain (Fig. 3 analogue)\n\n";
   o += std::string(
-           "q = √(3 J₂) of the contact stress tensor (paper Eq. 4, each contact rotated into its local "
-           "cylindrical frame; standard J₂). Shear strain γ = θ R_m / h0; volumetric strain "
+           "q = √(3 J₂) of the contact stress tensor (paper Eq. 4 over ball–ball and ball–wall contacts, "
+           "each contact rotated into its local cylindrical frame; standard J₂), averaged over the shear "
+           "zone between the flange tips, where every horizontal plane carries the whole load: there the "
+           "contact σ_zz equals the platen's σ_n in a quasi-static state (force balance; the table in "
+           "section 4 shows it). Shear strain γ = θ R_m / h0; volumetric strain "
            "ε_v = (h0 − h)/h0, **contraction positive**. ") +
        kStyleNote + "\n\n";
   return o + per_stress(c, "q, ε_v", [&](double kPa, const std::vector<const CaseData*>& cs) {
@@ -150,11 +153,12 @@ std::string section_tau(const Context& c) {
   });
   o += "Residual values (mean over the residual window):\n\n";
   o += md_header({"case", "residual q [kPa]", "residual τ bottom [kPa]", "residual τ top [kPa]",
-                  "residual τ_θz contact [kPa]", "τ bottom / top"});
+                  "residual τ_θz contact [kPa]", "τ bottom / top", "residual σ_zz contact / σ_n"});
   for (const auto& k : c.study.cases) {
     const double b = k.metric("residual_tau_kPa"), t = k.metric("residual_tau_top_kPa");
     o += md_row({k.id, fmt_num(k.metric("residual_q_kPa")), fmt_num(b), fmt_num(t),
-                 fmt_num(k.metric("residual_tau_thetaz_kPa")), fmt_num(b / t, 3)});
+                 fmt_num(k.metric("residual_tau_thetaz_kPa")), fmt_num(b / t, 3),
+                 fmt_num(k.metric("residual_sigma_zz_kPa") / k.metric("sigma_n_mean_kPa"), 3)});
   }
   return o + "\n";
 }

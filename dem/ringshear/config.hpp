@@ -50,17 +50,19 @@ struct PreparationConfig {
   // Local damping slows gravitational settling (every ball falls at (1 - alpha) g and the bed creeps
   // into place), so the deposition has its own value: the ball-ball dashpots alone settle a bed in
   // about half the time that alpha = 0.7 needs to reach the same unbalanced-force ratio.
-  double deposit_local_damping = 0.0;  // during the free fall under gravity
-  double local_damping = 0.7;          // PFC damp in the later preparation phases (off in shear)
-  double deposit_ratio = 1e-2;         // deposition ends when the unbalanced-force ratio is below this
-  double deposit_max_time = 1.0;       // [s] simulated
-  double platen_speed = 0.2;           // [m/s] top platen lowering speed
-  double platen_contact_stress = 5e3;  // [Pa] lowering ends when the top platen carries this
-  double equilibrium_ratio = 1e-5;     // paper: "equilibrated in the order of 1e-5"
-  double equilibrium_max_time = 0.2;   // [s] simulated
-  double servo_tolerance = 0.01;       // relative sigma_n error to accept the consolidated state
-  double servo_ratio = 1e-4;           // ... together with this unbalanced-force ratio
-  double servo_max_time = 0.5;         // [s] simulated
+  double deposit_local_damping = 0.0;       // during the free fall under gravity
+  double local_damping = 0.7;               // PFC damp in the later preparation phases (off in shear)
+  double deposit_ratio = 1e-2;              // deposition ends when the unbalanced-force ratio is below this
+  double deposit_max_time = 1.0;            // [s] simulated
+  double platen_speed = 0.2;                // [m/s] top platen lowering speed
+  double platen_contact_stress = 5e3;       // [Pa] lowering ends when the top platen carries this
+  double equilibrium_ratio = 1e-5;          // paper: "equilibrated in the order of 1e-5"
+  double equilibrium_max_time = 0.2;        // [s] simulated
+  double servo_tolerance = 0.01;            // relative sigma_n error to accept the consolidated state
+  double servo_ratio = 1e-4;                // ... together with this unbalanced-force ratio
+  double servo_max_time = 0.5;              // [s] simulated
+  double final_equilibrium_ratio = 1e-5;    // after the servo, at sigma_n (the paper's 1e-5)
+  double final_equilibrium_max_time = 0.1;  // [s] simulated
   // Friction used by every preparation phase instead of the case's contact.* values (unset: the case's
   // own). A calibration sets these to its base values, so that every parameter set it tries shears the
   // same prepared packing (common random numbers); the case's own friction takes over when shear starts.

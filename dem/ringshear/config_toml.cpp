@@ -20,7 +20,7 @@ namespace {
 
 // Bump when the preparation protocol changes, so that cached specimens of an older protocol are not
 // reused.
-const std::string kPreparationVersion = "prep-2\n";
+const std::string kPreparationVersion = "prep-3\n";
 
 // Allowed range of a number: lo < v (or <=), v < hi (or <=).
 struct Range {
@@ -113,6 +113,8 @@ void visit_fields(V& v, RingShearConfig& c) {
   v.number("servo_tolerance", c.preparation.servo_tolerance, 1.0, Range{0.0, 1.0, true, true});
   v.number("servo_ratio", c.preparation.servo_ratio, 1.0, kPositive);
   v.number("servo_max_time_s", c.preparation.servo_max_time, 1.0, kPositive);
+  v.number("final_equilibrium_ratio", c.preparation.final_equilibrium_ratio, 1.0, kPositive);
+  v.number("final_equilibrium_max_time_s", c.preparation.final_equilibrium_max_time, 1.0, kNonNegative);
   v.optional_number("ball_ball_mu", c.preparation.ball_ball_mu, kNonNegative);
   v.optional_number("ball_ball_mu_r", c.preparation.ball_ball_mu_r, kNonNegative);
   v.optional_number("ball_wall_mu", c.preparation.ball_wall_mu, kNonNegative);

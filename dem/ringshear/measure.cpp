@@ -9,7 +9,7 @@
 
 namespace dem::ringshear {
 
-static_assert(sizeof(Sample) == 21 * sizeof(double));
+static_assert(sizeof(Sample) == kSampleColumns * sizeof(double));
 
 const std::vector<std::string>& sample_columns() {
   static const std::vector<std::string> c{"time_s",
@@ -32,12 +32,15 @@ const std::vector<std::string>& sample_columns() {
                                           "unbalanced_ratio",
                                           "inertial_number",
                                           "servo_error_kPa",
-                                          "tau_over_sigma"};
+                                          "tau_over_sigma",
+                                          "sigma_zz_kPa",
+                                          "sigma_zz_gap_kPa",
+                                          "q_bb_kPa"};
   return c;
 }
 
 std::vector<double> as_row(const Sample& s) {
-  std::vector<double> r(21);
+  std::vector<double> r(kSampleColumns);
   std::memcpy(r.data(), &s, sizeof(Sample));
   return r;
 }
@@ -48,13 +51,16 @@ Sample from_row(const std::vector<double>& row) {
   return s;
 }
 
+double granular_volume(const World& w, const Cell& cell) {
+  const double h = cell.top_z(w);
+  return cell.area * h - cell.flange_volume(h);
+}
+
 double global_porosity(const World& w, const Cell& cell) {
   const Particles& P = w.particles;
   double vs = 0.0;
   for (Index i = 0; i < P.size(); ++i) vs += 4.0 / 3.0 * kPi * P.radius[i] * P.radius[i] * P.radius[i];
-  const double h = cell.top_z(w);
-  const double v = cell.area * h - cell.flange_volume(h);
-  return 1.0 - vs / v;
+  return 1.0 - vs / granular_volume(w, cell);
 }
 
 Sample take_sample(const World& w, const Cell& cell, const RingShearConfig& cfg, const ShearReference& ref,
@@ -78,14 +84,27 @@ Sample take_sample(const World& w, const Cell& cell, const RingShearConfig& cfg,
   s.tau_bottom_kPa = -sgn * cell.torque_bottom(w) * tau_factor * 1e-3;
   s.tau_top_kPa = sgn * cell.torque_top(w) * tau_factor * 1e-3;
 
+  // contact stress, ball-ball and ball-wall contacts (see measure.hpp): in the shear zone between the
+  // flange tips (the columns q, p, sigma_zz, tau_theta_z), and over the whole gap (sigma_zz_gap, q_bb)
   StressOptions so;
   so.frame = StressFrame::cylindrical;
-  const Mat3 sig = contact_stress(w, cell.area * h, so);
+  const StressSums gap = contact_stress_sums(w, so);
+  const double r_max = 0.5 * cfg.specimen.diameter * (1.0 + cfg.specimen.radius_spread);
+  so.slab_lo = cell.flange_height + r_max;
+  so.slab_hi = h - cell.flange_height - r_max;
+  so.use_slab = so.slab_hi > so.slab_lo;
+  const StressSums zone = so.use_slab ? contact_stress_sums(w, so) : gap;
+  const Mat3 sig = (zone.ball_ball + zone.walls) /
+                   (so.use_slab ? cell.area * (so.slab_hi - so.slab_lo) : granular_volume(w, cell));
   s.q_kPa = deviatoric_stress_q(sig) * 1e-3;
   s.p_kPa = mean_stress_p(sig) * 1e-3;
+  s.sigma_zz_kPa = -sig(2, 2) * 1e-3;
   // tension-positive sigma: the material above drags the lower part against the rotation, so
   // sigma_theta_z < 0 for omega > 0; reported positive in the shear sense.
   s.tau_thetaz_kPa = -sgn * 0.5 * (sig(1, 2) + sig(2, 1)) * 1e-3;
+  s.sigma_zz_gap_kPa = -(gap.ball_ball + gap.walls)(2, 2) / granular_volume(w, cell) * 1e-3;
+  // the ball-ball-only average over area x h of earlier versions (reads low: no wall half-branches)
+  s.q_bb_kPa = deviatoric_stress_q(gap.ball_ball / (cell.area * h)) * 1e-3;
 
   s.porosity = global_porosity(w, cell);
 

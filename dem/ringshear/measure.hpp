@@ -1,8 +1,19 @@
 // Every measurement of the ring-shear test, defined once (DESIGN.md "Measurements"):
 //   gamma = theta R_m / h0; eps_v = (h0 - h)/h0 (contraction positive); h = top plate height;
-//   contact stress (paper Eq. 4) over ball-ball contacts, V = annulus area x h, each contact rotated
-//   into its local cylindrical frame (r, theta, z) so that tau_theta_z does not cancel around the ring;
-//   q = sqrt(3 J2) (standard J2), p = -tr/3; tau_theta_z reported positive in the shear sense;
+//   contact stress (paper Eq. 4, DESIGN.md) over the ball-ball AND ball-wall contacts (branch vector from
+//   the ball centre to the contact point, as PFC's measurement logic), each contact rotated into its
+//   local cylindrical frame (r, theta, z) so that tau_theta_z does not cancel around the ring. With every
+//   ball in equilibrium the sum over the whole gap equals the walls' boundary term sum F_wall z_c, and
+//   that is not sigma_n A h: the flanges' tips carry part of the vertical load inside the flange zones
+//   (measured: the whole-gap sigma_zz is 0.84 sigma_n on the smoke case). So q, p, sigma_zz and
+//   tau_theta_z are averaged over the shear zone, the slab between the flange tips less a ball radius
+//   (z in [h_f + r, h - h_f - r]), each contact weighted by the fraction of its branch inside the slab,
+//   V = area x slab height: every horizontal plane there transmits the whole normal and shear load
+//   through ball-ball contacts alone, so in a quasi-static state sigma_zz = sigma_n (tested within 3 %)
+//   and tau_theta_z ~ tau. A gap too shallow for the slab falls back to the whole gap. sigma_zz_gap: the
+//   whole-gap average with the wall contacts, V = area x h minus the flanges; q_bb: the ball-ball-only
+//   average over area x h of earlier versions (reads low). q = sqrt(3 J2) (standard J2), p = -tr/3,
+//   sigma_zz contraction positive (as sigma_n); tau_theta_z reported positive in the shear sense;
 //   wall-based tau = 3 T / (2 pi (R2³ - R1³)) from the z torque on the bottom and on the top group,
 //   sigma_n from the vertical force on the top group over the annulus area;
 //   porosity over the platen gap (flange volume excluded) and in measurement spheres (exact lens
@@ -22,8 +33,10 @@ namespace dem::ringshear {
 struct Sample {
   double time_s, theta_deg, shear_strain, vol_strain, height_mm, sigma_n_kPa, tau_bottom_kPa, tau_top_kPa,
       q_kPa, p_kPa, tau_thetaz_kPa, porosity, porosity_rve, cn, cn_rve, cn_mech, kinetic_energy_J,
-      unbalanced_ratio, inertial_number, servo_error_kPa, tau_over_sigma;
+      unbalanced_ratio, inertial_number, servo_error_kPa, tau_over_sigma, sigma_zz_kPa, sigma_zz_gap_kPa,
+      q_bb_kPa;
 };
+inline constexpr int kSampleColumns = 24;
 // Column names, in the order of Sample's fields.
 const std::vector<std::string>& sample_columns();
 std::vector<double> as_row(const Sample& s);
@@ -38,6 +51,8 @@ struct ShearReference {
 Sample take_sample(const World& w, const Cell& cell, const RingShearConfig& cfg, const ShearReference& ref,
                    double servo_error);
 
+// The volume between the platens that the balls can occupy: annulus area x gap minus the flanges in it.
+double granular_volume(const World& w, const Cell& cell);
 // Porosity of the whole specimen between the platens, flanges excluded.
 double global_porosity(const World& w, const Cell& cell);
 

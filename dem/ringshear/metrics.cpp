@@ -69,6 +69,7 @@ Metrics compute_metrics(const std::vector<Sample>& s, double window) {
   add("residual_tau_kPa", mean_from(s, g_res, [](const Sample& x) { return x.tau_bottom_kPa; }));
   add("residual_tau_top_kPa", mean_from(s, g_res, [](const Sample& x) { return x.tau_top_kPa; }));
   add("residual_tau_thetaz_kPa", mean_from(s, g_res, [](const Sample& x) { return x.tau_thetaz_kPa; }));
+  add("residual_sigma_zz_kPa", mean_from(s, g_res, [](const Sample& x) { return x.sigma_zz_kPa; }));
   add("peak_tau_over_sigma", r_peak);
   add("residual_tau_over_sigma", mean_from(s, g_res, [](const Sample& x) { return x.tau_over_sigma; }));
   add("vol_strain_at_peak_q", s[iq].vol_strain);

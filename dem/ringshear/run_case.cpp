@@ -216,9 +216,10 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
         std::to_string(res.prep.from_cache) + "\nprep_height_mm," + num(res.prep.height_mm) +
         "\nprep_porosity_settled," + num(res.prep.porosity_settled) + "\nprep_porosity_nominal," +
         num(res.prep.porosity_nominal) + "\nprep_sigma_n_kPa," + num(res.prep.sigma_n_kPa) +
-        "\nprep_unbalanced_ratio," + num(res.prep.unbalanced_ratio) + "\nshear_wall_s," +
-        num(res.shear_wall_s) + "\nshear_steps," + std::to_string(res.shear_steps) +
-        "\nus_per_particle_step," + num(res.us_per_particle_step) + "\nlocal_damping_deposit," +
+        "\nprep_unbalanced_ratio," + num(res.prep.unbalanced_ratio) + "\nprep_final_equilibrium_converged," +
+        std::to_string(res.prep.final_equilibrium_converged) + "\nshear_wall_s," + num(res.shear_wall_s) +
+        "\nshear_steps," + std::to_string(res.shear_steps) + "\nus_per_particle_step," +
+        num(res.us_per_particle_step) + "\nlocal_damping_deposit," +
         num(cfg.preparation.deposit_local_damping) + "\nlocal_damping_preparation," +
         num(cfg.preparation.local_damping) + "\nlocal_damping_shear," + num(cfg.loading.local_damping) + "\n";
     write_file_atomic(dir + "/status.csv", s);

@@ -281,8 +281,28 @@ PreparedSpecimen prepare_specimen(const RingShearConfig& case_config, const std:
                               servo_velocity(sc, ss, cell.sigma_top(w), target, cell.top_contacts(w), w.dt));
       },
       steps, hooks, "servo to sigma_n");
-  cell.set_top_velocity(w, 0.0);
   rep.servo_time_s = w.time - t0;
+
+  // equilibrate again at sigma_n, the servo still holding it: the paper's ratio of 1e-5 is out of reach
+  // at the low stress of the first equilibration (gravity off at ~30 kPa the ratio falls slowly), but
+  // under the normal stress it converges in a few thousand steps
+  t0 = w.time;
+  rep.final_equilibrium_converged = run_until(
+      w, cfg.preparation.final_equilibrium_max_time, 100,
+      [&] {
+        return std::abs(cell.sigma_top(w) - target) < cfg.preparation.servo_tolerance * target &&
+               unbalanced_force_ratio(w) < cfg.preparation.final_equilibrium_ratio;
+      },
+      [&] {
+        cell.set_top_velocity(w,
+                              servo_velocity(sc, ss, cell.sigma_top(w), target, cell.top_contacts(w), w.dt));
+      },
+      steps, hooks, "equilibrate at sigma_n");
+  cell.set_top_velocity(w, 0.0);
+  rep.final_equilibrate_time_s = w.time - t0;
+  hooks.info(fmt("equilibrated at sigma_n: ratio %.2e after %.4f s", unbalanced_force_ratio(w),
+                 rep.final_equilibrate_time_s) +
+             (rep.final_equilibrium_converged ? "" : " (final_equilibrium_max_time_s reached first)"));
   w.model.local_damping = cfg.loading.local_damping;
 
   const Particles& P = w.particles;

@@ -1,7 +1,9 @@
 // Specimen preparation (paper section 2.2): random non-overlapping cloud -> free fall under gravity
 // with the linear model -> top platen lowered under velocity control onto the surface -> contact model
 // switched to rolling-resistance linear with the specimen's mu_r -> gravity off -> equilibrate to a
-// mean unbalanced-force ratio of ~1e-5 -> servo the top platen to the normal stress.
+// mean unbalanced-force ratio of ~1e-5 -> servo the top platen to the normal stress -> equilibrate again
+// at the normal stress (servo on) to preparation.final_equilibrium_ratio (1e-5, the paper's value): the
+// first equilibration, at the low stress left by the lowering, cannot reach 1e-5 in reasonable time.
 //
 // Local damping (PFC `damp`, default 0.7) acts in every preparation phase: Table 1 gives ball-wall
 // contacts no damping and an undamped bed keeps bouncing on the bottom platen. It is switched to
@@ -41,6 +43,8 @@ struct PrepReport {
   double unbalanced_ratio = 0;
   double equilibrium_ratio_reached = 0;
   int deposit_converged = 0, equilibrium_converged = 0, servo_converged = 0;
+  double final_equilibrate_time_s = 0;  // at sigma_n, after the servo
+  int final_equilibrium_converged = 0;
   int from_cache = 0;  // 1: deposit reused, 2: specimen reused
 };
 

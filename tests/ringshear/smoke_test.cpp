@@ -1,6 +1,7 @@
 // The smoke case (sweeps/smoke.toml: the paper's protocol and Table 1 on a reduced cell, 1000 balls,
 // high rate to gamma = 0.1), run in-process: outputs, conservation, servo, torque consistency,
-// contact-stress vs torque, friction level, and restart after a stop.
+// contact stress in force balance (sigma_zz = sigma_n) and vs torque, friction level, and restart after a
+// stop.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
@@ -49,11 +50,28 @@ TEST_CASE("smoke ring shear: outputs, servo band, torque and stress consistency,
        {"config.toml", "status.csv", "timeseries.csv", "metrics.csv", "profile.csv", "log.txt"})
     CHECK(fs::exists(fs::path(a.case_dir) / f));
   CHECK_FALSE(fs::exists(fs::path(a.case_dir) / "shear.ckpt"));
-  const std::string header = slurp(a.case_dir + "/timeseries.csv").substr(0, 400);
-  for (const char* col :
-       {"time_s", "theta_deg", "shear_strain", "vol_strain", "height_mm", "sigma_n_kPa", "tau_bottom_kPa",
-        "tau_top_kPa", "q_kPa", "p_kPa", "tau_thetaz_kPa", "porosity", "porosity_rve", "cn", "cn_rve",
-        "cn_mech", "kinetic_energy_J", "unbalanced_ratio", "inertial_number"})
+  const std::string header = slurp(a.case_dir + "/timeseries.csv").substr(0, 600);
+  for (const char* col : {"time_s",
+                          "theta_deg",
+                          "shear_strain",
+                          "vol_strain",
+                          "height_mm",
+                          "sigma_n_kPa",
+                          "tau_bottom_kPa",
+                          "tau_top_kPa",
+                          "q_kPa",
+                          "p_kPa",
+                          "tau_thetaz_kPa",
+                          "porosity",
+                          "porosity_rve",
+                          "cn",
+                          "cn_rve",
+                          "cn_mech",
+                          "kinetic_energy_J",
+                          "unbalanced_ratio",
+                          "inertial_number",
+                          "sigma_zz_kPa",
+                          "q_bb_kPa"})
     CHECK(header.find(col) != std::string::npos);
   CHECK(slurp(a.case_dir + "/status.csv").find("status,complete") != std::string::npos);
   const auto series = read_series_csv(a.case_dir + "/timeseries.csv");
@@ -75,13 +93,25 @@ TEST_CASE("smoke ring shear: outputs, servo band, torque and stress consistency,
   const double ratio = mean_residual(series, g_res, [](const Sample& s) { return s.tau_over_sigma; });
   INFO("tau_bottom " << tb << " kPa, tau_top " << tt << " kPa, tau_thetaz " << tz << " kPa, tau/sigma "
                      << ratio);
+  // force balance: the contact stress average (ball-ball and ball-wall contacts over the volume between
+  // the platens) carries the platen's sigma_n, at the start of shear (the specimen equilibrated at
+  // sigma_n) and on average over the residual state
+  const Sample& s0 = series.front();
+  INFO("start of shear: sigma_zz " << s0.sigma_zz_kPa << " kPa, sigma_n " << s0.sigma_n_kPa << " kPa");
+  CHECK(std::abs(s0.sigma_zz_kPa - s0.sigma_n_kPa) < 0.03 * s0.sigma_n_kPa);
+  const double szz = mean_residual(series, g_res, [](const Sample& s) { return s.sigma_zz_kPa; });
+  const double sn = mean_residual(series, g_res, [](const Sample& s) { return s.sigma_n_kPa; });
+  INFO("residual: sigma_zz " << szz << " kPa, sigma_n " << sn << " kPa");
+  CHECK(std::abs(szz - sn) < 0.03 * sn);
   // bottom and top torques: the specimen's angular momentum changes little in the residual state
   CHECK(std::abs(tb - tt) < 0.05 * std::abs(tb));
-  // contact stress tau_theta_z: same sign and order of magnitude as the torque-based tau
+  // contact stress tau_theta_z in the shear zone: the torque's shear load crosses every plane there, so
+  // it is the torque-based tau up to the radial weighting (tau = 3T/(2 pi (R2³ - R1³)) assumes a uniform
+  // tau; the plane sum weighs every contact alike) and the dynamics: measured 0.95
   CHECK(tz > 0.0);
   CHECK(tb > 0.0);
-  CHECK(tz / tb > 0.3);
-  CHECK(tz / tb < 3.0);
+  CHECK(tz / tb > 0.8);
+  CHECK(tz / tb < 1.2);
   CHECK(ratio > 0.1);
   CHECK(ratio < 1.0);
   // metrics.csv agrees with the series
