@@ -34,15 +34,25 @@ std::uint64_t wall_key(Index particle_id, Index wall) {
   return (static_cast<std::uint64_t>(particle_id) << 32) | static_cast<std::uint64_t>(wall);
 }
 
+// A contact history kept across a rebuild, with the persistent id of the body it acts on (body i): the
+// re-sort may swap a pair's slots, and then the pair's body i is the old body j, on which the shear force
+// and the rolling moment are the opposite ones.
 struct Keyed {
   std::uint64_t key;
   ContactHistory h;
+  Index body_i_id;
 };
 
-const ContactHistory* find_history(const std::vector<Keyed>& v, std::uint64_t key) {
+const Keyed* find_history(const std::vector<Keyed>& v, std::uint64_t key) {
   auto it =
       std::lower_bound(v.begin(), v.end(), key, [](const Keyed& k, std::uint64_t x) { return k.key < x; });
-  return (it != v.end() && it->key == key) ? &it->h : nullptr;
+  return (it != v.end() && it->key == key) ? &*it : nullptr;
+}
+
+// The history as seen from the body with persistent id `body_i_id`.
+ContactHistory history_for(const Keyed& k, Index body_i_id) {
+  if (k.body_i_id == body_i_id) return k.h;
+  return ContactHistory{-k.h.fs, -k.h.mr};
 }
 
 bool finite(const Vec3& a) {
@@ -107,9 +117,11 @@ void rebuild_neighbours(World& w) {
       nb.pair_active.size() == nb.pair_j.size() && nb.wall_active.size() == nb.wall_id.size()) {
     for (Index i = 0; i < n; ++i) {
       for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p)
-        if (nb.pair_active[p]) old_pairs.push_back({pair_key(P.id[i], P.id[nb.pair_j[p]]), nb.pair_hist[p]});
+        if (nb.pair_active[p])
+          old_pairs.push_back({pair_key(P.id[i], P.id[nb.pair_j[p]]), nb.pair_hist[p], P.id[i]});
       for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q)
-        if (nb.wall_active[q]) old_walls.push_back({wall_key(P.id[i], nb.wall_id[q]), nb.wall_hist[q]});
+        if (nb.wall_active[q])
+          old_walls.push_back({wall_key(P.id[i], nb.wall_id[q]), nb.wall_hist[q], P.id[i]});
     }
     auto by_key = [](const Keyed& a, const Keyed& b) { return a.key < b.key; };
     std::sort(old_pairs.begin(), old_pairs.end(), by_key);
@@ -244,13 +256,13 @@ void rebuild_neighbours(World& w) {
 #pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
     for (Index i = 0; i < n; ++i) {
       for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p)
-        if (auto* h = find_history(old_pairs, pair_key(P.id[i], P.id[nb.pair_j[p]]))) {
-          nb.pair_hist[p] = *h;
+        if (const Keyed* k = find_history(old_pairs, pair_key(P.id[i], P.id[nb.pair_j[p]]))) {
+          nb.pair_hist[p] = history_for(*k, P.id[i]);
           nb.pair_active[p] = 1;
         }
       for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q)
-        if (auto* h = find_history(old_walls, wall_key(P.id[i], nb.wall_id[q]))) {
-          nb.wall_hist[q] = *h;
+        if (const Keyed* k = find_history(old_walls, wall_key(P.id[i], nb.wall_id[q]))) {
+          nb.wall_hist[q] = k->h;  // the ball is always body i of a wall contact
           nb.wall_active[q] = 1;
         }
     }

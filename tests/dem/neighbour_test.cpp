@@ -339,3 +339,41 @@ TEST_CASE("contact history (shear force) is carried across a forced rebuild (inv
           "[dem][neighbours][history]") {
   check_history_carried(true, false);
 }
+
+TEST_CASE("contact history keeps its sign when a re-sort swaps the pair's slots (body i becomes body j)",
+          "[dem][neighbours][history]") {
+  // The half list stores pair (i, j) with slot i < slot j and the history as the force on body i. A
+  // re-sort by cell can put the pair's second ball first: the history must then be negated. A and B touch
+  // along x with B 0.8 mm lower, so that a shift of the cell grid (C moved by hand to far-away places)
+  // can put B in a lower z row of cells than A.
+  const ThreadCount one(1);
+  const double R = 1.5e-3, kn = 6.3e4, ks = 6.0e4, mu = 0.5, u = 0.1, dt = 1e-6;
+  dem::World w;
+  w.model.ball_ball = {kn, ks, mu, 0, 0, 0};
+  w.model.rolling = dem::RollingModel::none;
+  w.fixed_particles = true;
+  w.dt = dt;
+  const double dz = 8e-4, dx = std::sqrt((2 * R - 1e-5) * (2 * R - 1e-5) - dz * dz);
+  const dem::Index A = w.particles.add_sphere({0.02, 0.02, 0.02}, R, 2600, {0, u, 0});
+  const dem::Index B = w.particles.add_sphere({0.02 + dx, 0.02, 0.02 - dz}, R, 2600);
+  const dem::Index C = w.particles.add_sphere({0.05, 0.05, 0.05}, R, 2600);
+  const double delta = 1e-5, cap = mu * kn * delta, inc = ks * dt * u;
+  REQUIRE(cap / inc > 40);  // sticking for the first ~52 steps
+  int flips = 0;
+  for (int n = 1; n <= 80; ++n) {
+    const auto before = w.particles.slot_of_id();
+    const bool a_first_before = before[A] < before[B];
+    if (n > 1) {  // move C somewhere else every step: every step rebuilds on a shifted grid
+      const double s = 0.004 * n;
+      w.particles.x[before[C]] = dem::Vec3(0.05 - s, 0.03 + 0.5 * s, -0.02 + 0.37 * s);
+    }
+    REQUIRE(dem::step(w) == dem::StepStatus::ok);
+    const auto slot = w.particles.slot_of_id();
+    if (n > 1 && (slot[A] < slot[B]) != a_first_before) ++flips;
+    // force on A from B: shear along -y (opposes A's motion) of magnitude min(n inc, cap)
+    INFO("step " << n << ", slot A " << slot[A] << ", slot B " << slot[B]);
+    CHECK(w.particles.f[slot[A]].y() == Approx(-std::min(n * inc, cap)).epsilon(1e-12));
+    CHECK(w.particles.f[slot[B]].y() == Approx(std::min(n * inc, cap)).epsilon(1e-12));
+  }
+  CHECK(flips >= 1);  // the scenario did swap the pair's order (else the test proves nothing)
+}
