@@ -1,6 +1,7 @@
 // Sections 6-9 of the report: tables, trend checks, provenance; and the Markdown helpers.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -73,6 +74,30 @@ double series_extreme(const CaseData& c, const std::string& col, bool max) {
     if (std::isfinite(x) && (!std::isfinite(best) || (max ? x > best : x < best))) best = x;
   return best;
 }
+// Mean ± seed-to-seed standard deviation of each condition (the cases that differ only in the seed), when
+// the study has replicates.
+std::string replicate_table(const StudyData& s) {
+  const std::vector<std::string> metrics{"peak_q_kPa",        "gamma_at_peak_q",  "residual_q_kPa",
+                                         "peak_tau_kPa",      "residual_tau_kPa", "final_vol_strain",
+                                         "residual_porosity", "residual_cn"};
+  const auto conds = condition_stats(s, metrics);
+  if (std::none_of(conds.begin(), conds.end(), [](const ConditionStats& c) { return c.seeds >= 2; }))
+    return "\nEvery case has one seed: the seed-to-seed noise is unknown, and the trend verdicts below rest "
+           "on "
+           "the tolerances alone.\n";
+  std::string o =
+      "\nReplicate noise: mean ± sample standard deviation over the seeds of each condition (cases that "
+      "differ only in `case.seed`). The trend verdicts use these means and this noise.\n\n";
+  o += md_header({"condition", "seeds", "peak q [kPa]", "γ at peak q", "residual q [kPa]", "peak τ [kPa]",
+                  "residual τ [kPa]", "final ε_v", "residual porosity", "residual CN"});
+  for (const auto& c : conds) {
+    std::vector<std::string> row{c.id, std::to_string(c.seeds)};
+    for (std::size_t k = 0; k < metrics.size(); ++k)
+      row.push_back(c.seeds >= 2 ? fmt_num(c.mean[k]) + " ± " + fmt_num(c.sd[k], 2) : fmt_num(c.mean[k]));
+    o += md_row(row);
+  }
+  return o;
+}
 }  // namespace
 
 std::string section_metrics(const StudyData& s) {
@@ -96,6 +121,7 @@ std::string section_metrics(const StudyData& s) {
     row.push_back(status_cell(c));
     o += md_row(row);
   }
+  o += replicate_table(s);
   o += "\nSpecimens after preparation (porosity over the settled height between the platens, and over the "
        "nominal cell height as the paper's 53 % most likely is):\n\n";
   o += md_header({"case", "particles", "height after preparation [mm]", "h0 [mm]", "porosity (settled)",
@@ -133,24 +159,33 @@ std::string section_inertial(const StudyData& s) {
 
 std::string section_trends(const StudyData& s) {
   std::string o = "## 8. Paper trends\n\n";
-  o += "Each finding of the paper (DESIGN.md \"What the paper found\", items 1–4) as checkable statements. A "
-       "statement compares pairs of complete cases that differ in one factor (RF, shear rate or normal "
-       "stress) "
-       "and match in every other factor and sweep axis; the verdict is *agrees* when every pair agrees, "
-       "*disagrees* when none does, *mixed* otherwise, *not applicable* when the study lacks the cases. A "
-       "difference counts only beyond the tolerance in the rule column. Porosity and CN are the global "
-       "residual "
-       "values (`residual_porosity`, `residual_cn`: mean over the residual window); \"delayed\" compares the "
-       "time series at an early γ.\n\n";
+  o +=
+      "Each finding of the paper (DESIGN.md \"What the paper found\", items 1–4) as checkable statements. "
+      "Cases that differ only in the seed are replicates of one condition and are compared by their means. A "
+      "statement compares pairs of conditions that differ in one factor (RF, shear rate or normal stress) "
+      "and match in every other factor and sweep axis. **A difference counts only beyond max(the rule's "
+      "tolerance, 2 × the noise of that difference)**, the noise of a difference of means being "
+      "√(s_a²/n_a + s_b²/n_b) with s the seed-to-seed standard deviation (a condition with one seed takes "
+      "the pooled s of the conditions that have seeds); each pair then agrees, contradicts (beyond noise "
+      "the other way) or is within noise. The verdict is *agrees* when every pair agrees, *disagrees* when "
+      "every pair contradicts, *within noise* when every pair is, *mixed* otherwise, *not applicable* when "
+      "the study lacks the cases; without replicates the noise is unknown and the rule says so. Porosity "
+      "and CN are the global residual values (`residual_porosity`, `residual_cn`: mean over the residual "
+      "window); \"delayed\" compares the time series at an early γ; stiffness is judged on q and on the "
+      "torque-based τ (q starts at the consolidated state's deviator and relaxes first).\n\n";
   o += md_header({"#", "statement", "verdict", "numbers (case ids)", "rule"});
-  int agree = 0, disagree = 0, na = 0;
+  int agree = 0, disagree = 0, noise = 0, mixed = 0, na = 0;
   for (const auto& t : evaluate_trends(s)) {
     o += md_row({t.finding, t.statement, to_string(t.verdict), t.evidence, t.rule});
     agree += t.verdict == Verdict::agrees;
     disagree += t.verdict == Verdict::disagrees;
+    noise += t.verdict == Verdict::within_noise;
+    mixed += t.verdict == Verdict::mixed;
     na += t.verdict == Verdict::not_applicable;
   }
-  return o + fmt::format("\nSummary: {} agree, {} disagree, {} not applicable.\n\n", agree, disagree, na);
+  return o +
+         fmt::format("\nSummary: {} agree, {} disagree, {} within noise, {} mixed, {} not applicable.\n\n",
+                     agree, disagree, noise, mixed, na);
 }
 
 std::string section_provenance(const StudyData& s) {

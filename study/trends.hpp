@@ -1,9 +1,17 @@
 // The paper's findings (DESIGN.md "What the paper found", items 1-4) as individual checkable
-// statements, each decided on the study's own complete cases. A statement compares pairs of cases
-// that differ in one factor (rolling resistance RF, shear rate, normal stress) and match in every
-// other factor and every other sweep axis (e.g. the seed); or it checks single cases.
-// Verdict: agrees (every pair agrees), disagrees (none does), mixed (some do), not applicable (the
-// study lacks the cases). Tolerances (below) keep differences within noise from counting as a trend.
+// statements, each decided on the study's own complete cases. Cases that differ only in the seed are
+// replicates of one condition: a statement compares pairs of conditions that differ in one factor
+// (rolling resistance RF, shear rate, normal stress) and match in every other factor and sweep axis, on
+// the replicates' means; or it checks single conditions.
+//
+// Noise: a difference counts only when it exceeds max(the rule's tolerance, 2 x the noise of that
+// difference), where the noise of a difference of means is sqrt(s_a²/n_a + s_b²/n_b) with s the
+// sample standard deviation over a condition's seeds (a condition with one seed takes the pooled s of
+// that quantity over the conditions that have replicates). Each pair then agrees (beyond noise in the
+// paper's direction), contradicts (beyond noise the other way) or is within noise. Without replicates
+// anywhere the noise is unknown (the rule says so) and only the tolerance applies.
+// Verdict: agrees (every pair agrees), disagrees (every pair contradicts), within noise (every pair is),
+// mixed (anything else), not applicable (the study lacks the cases).
 #pragma once
 
 #include <string>
@@ -13,7 +21,7 @@
 
 namespace study {
 
-enum class Verdict { agrees, disagrees, mixed, not_applicable };
+enum class Verdict { agrees, disagrees, mixed, within_noise, not_applicable };
 std::string to_string(Verdict v);
 
 struct TrendResult {
@@ -39,5 +47,15 @@ struct TrendTolerances {
 };
 
 std::vector<TrendResult> evaluate_trends(const StudyData& s, const TrendTolerances& tol = {});
+
+// The replicate statistics of the study's conditions (complete cases grouped as the trends group them):
+// per condition its id (the case id without "-s<seed>"), the number of seeds, and per metric the mean
+// and the sample standard deviation (NaN with one seed).
+struct ConditionStats {
+  std::string id;
+  int seeds = 0;
+  std::vector<double> mean, sd;  // in the order of the metrics asked for
+};
+std::vector<ConditionStats> condition_stats(const StudyData& s, const std::vector<std::string>& metrics);
 
 }  // namespace study

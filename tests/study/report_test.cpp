@@ -13,6 +13,7 @@
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <tuple>
 
 #include "dem/ringshear/metrics.hpp"
 #include "dem/ringshear/run_case.hpp"
@@ -212,10 +213,11 @@ TEST_CASE("study report: sections, trend verdicts, figures and provenance", "[re
   // RF porosity 0.46 > 0.44 and CN 4.0 < 4.3; HR approaches porosity and CN over twice the gamma scale.
   for (const char* s :
        {"RF raises peak q at 200 kPa", "Rate changes peak q little", "LR peak q near 1 % γ",
-        "LR is stiffer than HR", "LR drops more sharply after the peak than HR",
-        "HR rises gradually: γ at peak q later for HR", "Specimens contract (final ε_v > 0)",
-        "High rate delays contraction", "RF has higher residual porosity", "RF has lower residual CN",
-        "High rate delays the porosity drop", "HR has slightly higher residual porosity"})
+        "LR is stiffer than HR (q)", "LR is stiffer than HR (τ)",
+        "LR drops more sharply after the peak than HR", "HR rises gradually: γ at peak q later for HR",
+        "Specimens contract (final ε_v > 0)", "High rate delays contraction",
+        "RF has higher residual porosity", "RF has lower residual CN", "High rate delays the porosity drop",
+        "HR has slightly higher residual porosity"})
     CHECK(verdict(md, s) == "agrees");
   // Built to disagree: RF residual 100 < 110 kPa; RF final eps_v 0.010 < 0.015; HR CN above LR's.
   for (const char* s : {"RF raises residual q at 200 kPa", "RF contracts more", "HR has lower residual CN"})
@@ -311,32 +313,81 @@ TEST_CASE("study report without gnuplot: warnings, report still written", "[repo
   fs::remove_all(root);
 }
 
-TEST_CASE("trend pairs match every other axis; mixed verdicts", "[report]") {
-  // Two seeds: RF raises peak q with seed 1 (130 vs 100) but not with seed 2 (95 vs 100).
+namespace {
+// A study of replicates: the cases of each condition differ only in case.seed (ids <id>-s<seed>).
+struct ReplicateStudy {
   study::StudyData s;
-  s.axes = {"contact.ball_ball.mu_r", "case.seed"};
-  auto add = [&](const std::string& id, double mu_r, const std::string& seed, double peak) {
+  ReplicateStudy() { s.axes = {"loading.normal_stress_kPa", "contact.ball_ball.mu_r", "case.seed"}; }
+  void add(const std::string& id, double sigma, double mu_r, int seed, double peak) {
     study::CaseData c;
-    c.id = id;
+    c.id = id + "-s" + std::to_string(seed);
     c.status = "complete";
     c.rate_deg_s = 5.28;
-    c.sigma_kPa = 200;
+    c.sigma_kPa = sigma;
     c.mu_r = mu_r;
     c.rf = mu_r > 0;
-    c.axes = {{"contact.ball_ball.mu_r", std::to_string(mu_r)}, {"case.seed", seed}};
+    c.axes = {{"loading.normal_stress_kPa", std::to_string(sigma)},
+              {"contact.ball_ball.mu_r", std::to_string(mu_r)},
+              {"case.seed", std::to_string(seed)}};
     c.metrics["peak_q_kPa"] = peak;
     s.cases.push_back(c);
-  };
-  add("RF-s1", 0.35, "1", 130);
-  add("SP-s1", 0.0, "1", 100);
-  add("RF-s2", 0.35, "2", 95);
-  add("SP-s2", 0.0, "2", 100);
-  const auto t = study::evaluate_trends(s);
-  const auto it = std::find_if(t.begin(), t.end(),
-                               [](const auto& r) { return r.statement == "RF raises peak q at 200 kPa"; });
-  REQUIRE(it != t.end());
-  CHECK(it->verdict == study::Verdict::mixed);
-  CHECK(it->evidence == "1 of 2 agree: RF-s1 130 vs SP-s1 100 (+30.0 %); RF-s2 95 vs SP-s2 100 (-5.0 %)");
+  }
+  study::TrendResult trend(const std::string& statement) const {
+    const auto t = study::evaluate_trends(s);
+    const auto it = std::find_if(t.begin(), t.end(), [&](const auto& r) { return r.statement == statement; });
+    REQUIRE(it != t.end());
+    return *it;
+  }
+};
+}  // namespace
+
+TEST_CASE("trend verdicts on replicates: a difference counts beyond 2 x its noise", "[report]") {
+  ReplicateStudy r;
+  // 200 kPa, three seeds each: RF 130 ± 4, SP 100 ± 3. Noise of the difference of the means:
+  // sqrt(4²/3 + 3²/3) = 2.887; margin max(2 % of 100, 2 x 2.887) = 5.77 < 30: agrees.
+  for (auto [seed, rf, sp] : {std::tuple{1, 126.0, 97.0}, {2, 130.0, 100.0}, {3, 134.0, 103.0}}) {
+    r.add("RF", 200, 0.35, seed, rf);
+    r.add("SP", 200, 0.0, seed, sp);
+  }
+  SECTION("beyond noise") {
+    const auto t = r.trend("RF raises peak q at 200 kPa");
+    CHECK(t.verdict == study::Verdict::agrees);
+    CHECK(t.evidence == "RF 130 ± 4 (n = 3) vs SP 100 ± 3 (n = 3) (+30.0 %, noise 2.9)");
+    const auto st = study::condition_stats(r.s, {"peak_q_kPa"});
+    REQUIRE(st.size() == 2);
+    CHECK(st[0].id == "RF");
+    CHECK(st[0].seeds == 3);
+    CHECK(st[0].mean[0] == Approx(130.0).epsilon(1e-14));
+    CHECK(st[0].sd[0] == Approx(4.0).epsilon(1e-14));
+  }
+  SECTION("one seed at 500 kPa: the pooled noise of the replicated conditions") {
+    // pooled s = sqrt((2 x 4² + 2 x 3²)/4) = 3.536; noise of the difference sqrt(2) x 3.536 = 5.0;
+    // margin max(2 % of 250 = 5, 10) = 10: +8 is within noise, +12 agrees, -11 contradicts
+    for (auto [rf, expect] : {std::pair{258.0, study::Verdict::within_noise},
+                              {262.0, study::Verdict::agrees},
+                              {239.0, study::Verdict::disagrees}}) {
+      ReplicateStudy r2 = r;
+      r2.add("RF", 500, 0.35, 1, rf);
+      r2.add("SP", 500, 0.0, 1, 250.0);
+      const auto t = r2.trend("RF raises peak q at 500 kPa");
+      INFO(t.evidence);
+      CHECK(t.verdict == expect);
+      CHECK(t.evidence.find("noise 5") != std::string::npos);
+    }
+  }
+}
+
+TEST_CASE("trend verdicts: a seed-to-seed spread larger than the difference is within noise", "[report]") {
+  // RF 130 and 95 over two seeds (s = 24.7), SP 100 and 100: the difference of the means 12.5 is below
+  // 2 x sqrt(24.75²/2) = 35: within noise (a seed-by-seed comparison would call it mixed)
+  ReplicateStudy r;
+  r.add("RF", 200, 0.35, 1, 130);
+  r.add("SP", 200, 0.0, 1, 100);
+  r.add("RF", 200, 0.35, 2, 95);
+  r.add("SP", 200, 0.0, 2, 100);
+  const auto t = r.trend("RF raises peak q at 200 kPa");
+  CHECK(t.verdict == study::Verdict::within_noise);
+  CHECK(t.evidence == "RF 112.5 ± 25 (n = 2) vs SP 100 ± 0 (n = 2) (+12.5 %, noise 18, within noise)");
 }
 
 TEST_CASE("csv reader: quoted fields, CRLF, key,value with commas", "[report]") {
