@@ -54,21 +54,18 @@ StressSums contact_stress_sums(const World& w, const StressOptions& opt) {
       sum -= wgt * (f * l.transpose());
     }
   };
-  for (Index i = 0; i < P.size(); ++i) {
-    for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p) {
-      if (!nb.pair_active[p]) continue;
-      const Index j = nb.pair_j[p];
-      const Vec3 l = P.x[j] - P.x[i];    // body 1 = i, body 2 = j
-      const Vec3 f = -nb.pair_force[p];  // force on j by i
-      const double ln = l.norm();
-      const Vec3 point = P.x[i] + l * (P.radius[i] / (P.radius[i] + P.radius[j])) * (ln > 0 ? 1.0 : 0.0);
-      add(out.ball_ball, f, P.x[i], l, point);
-    }
-    for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
-      if (!nb.wall_active[q]) continue;
-      add(out.walls, -nb.wall_force[q], P.x[i], nb.wall_point[q] - P.x[i], nb.wall_point[q]);
-    }
-  }
+  for_each_active_contact(
+      w,
+      [&](Index i, Index j, Index p) {
+        const Vec3 l = P.x[j] - P.x[i];    // body 1 = i, body 2 = j
+        const Vec3 f = -nb.pair_force[p];  // force on j by i
+        const double ln = l.norm();
+        const Vec3 point = P.x[i] + l * (P.radius[i] / (P.radius[i] + P.radius[j])) * (ln > 0 ? 1.0 : 0.0);
+        add(out.ball_ball, f, P.x[i], l, point);
+      },
+      [&](Index i, Index, Index q) {
+        add(out.walls, -nb.wall_force[q], P.x[i], nb.wall_point[q] - P.x[i], nb.wall_point[q]);
+      });
   return out;
 }
 

@@ -20,16 +20,15 @@ double unbalanced_force_ratio(const World& w) {
   for (Index i = 0; i < P.size(); ++i) f_net += P.f[i].norm();
   double f_contact = 0.0;
   std::int64_t nc = 0;
-  for (std::size_t p = 0; p < nb.pair_active.size(); ++p)
-    if (nb.pair_active[p]) {
-      f_contact += nb.pair_force[p].norm();
-      ++nc;
-    }
-  for (std::size_t q = 0; q < nb.wall_active.size(); ++q)
-    if (nb.wall_active[q]) {
-      f_contact += nb.wall_force[q].norm();
-      ++nc;
-    }
+  // all ball-ball contacts, then all ball-wall contacts (this order of the sum is part of the results)
+  for_each_active_pair(w, [&](Index, Index, Index p) {
+    f_contact += nb.pair_force[p].norm();
+    ++nc;
+  });
+  for_each_active_wall_contact(w, [&](Index, Index, Index q) {
+    f_contact += nb.wall_force[q].norm();
+    ++nc;
+  });
   if (nc == 0 || f_contact == 0.0 || P.size() == 0) return 0.0;
   return (f_net / P.size()) / (f_contact / static_cast<double>(nc));
 }
@@ -39,19 +38,16 @@ double max_overlap_ratio(const World& w) {
   const NeighbourData& nb = w.nb;
   double m = 0.0;
   if (!nb.valid) return 0.0;
-  for (Index i = 0; i < P.size(); ++i) {
-    for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p) {
-      if (!nb.pair_active[p]) continue;
-      const Index j = nb.pair_j[p];
-      const double delta = P.radius[i] + P.radius[j] - (P.x[i] - P.x[j]).norm();
-      m = std::max(m, delta / std::min(P.radius[i], P.radius[j]));
-    }
-    for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
-      if (!nb.wall_active[q]) continue;
-      const double delta = P.radius[i] - (P.x[i] - nb.wall_point[q]).norm();
-      m = std::max(m, delta / P.radius[i]);
-    }
-  }
+  for_each_active_contact(
+      w,
+      [&](Index i, Index j, Index) {
+        const double delta = P.radius[i] + P.radius[j] - (P.x[i] - P.x[j]).norm();
+        m = std::max(m, delta / std::min(P.radius[i], P.radius[j]));
+      },
+      [&](Index i, Index, Index q) {
+        const double delta = P.radius[i] - (P.x[i] - nb.wall_point[q]).norm();
+        m = std::max(m, delta / P.radius[i]);
+      });
   return m;
 }
 

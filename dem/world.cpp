@@ -105,30 +105,61 @@ void invalidate_neighbours(World& w) {
   w.nb.valid = false;
 }
 
-void rebuild_neighbours(World& w) {
-  Particles& P = w.particles;
-  NeighbourData& nb = w.nb;
-  const Index n = P.size();
+// --- rebuild_neighbours, in its stages -------------------------------------------------------------
 
-  // 1. contact histories of the old lists, keyed by persistent ids
-  std::vector<Keyed> old_pairs, old_walls;
-  // (also after invalidate_neighbours: the lists of the last step are still consistent with it)
+namespace {
+
+// Contact histories of the active contacts of the old lists, keyed by persistent ids and sorted by key
+// (also after invalidate_neighbours: the lists of the last step are still consistent with it).
+struct OldHistories {
+  std::vector<Keyed> pairs, walls;
+  bool empty() const { return pairs.empty() && walls.empty(); }
+};
+
+OldHistories histories_by_key(const World& w) {
+  const Particles& P = w.particles;
+  const NeighbourData& nb = w.nb;
+  const Index n = P.size();
+  OldHistories old;
   if (static_cast<Index>(nb.row_start.size()) == n + 1 && static_cast<Index>(nb.wall_start.size()) == n + 1 &&
       nb.pair_active.size() == nb.pair_j.size() && nb.wall_active.size() == nb.wall_id.size()) {
     for (Index i = 0; i < n; ++i) {
       for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p)
         if (nb.pair_active[p])
-          old_pairs.push_back({pair_key(P.id[i], P.id[nb.pair_j[p]]), nb.pair_hist[p], P.id[i]});
+          old.pairs.push_back({pair_key(P.id[i], P.id[nb.pair_j[p]]), nb.pair_hist[p], P.id[i]});
       for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q)
         if (nb.wall_active[q])
-          old_walls.push_back({wall_key(P.id[i], nb.wall_id[q]), nb.wall_hist[q], P.id[i]});
+          old.walls.push_back({wall_key(P.id[i], nb.wall_id[q]), nb.wall_hist[q], P.id[i]});
     }
     auto by_key = [](const Keyed& a, const Keyed& b) { return a.key < b.key; };
-    std::sort(old_pairs.begin(), old_pairs.end(), by_key);
-    std::sort(old_walls.begin(), old_walls.end(), by_key);
+    std::sort(old.pairs.begin(), old.pairs.end(), by_key);
+    std::sort(old.walls.begin(), old.walls.end(), by_key);
   }
+  return old;
+}
 
-  // 2. cell grid over the particles' bounding box
+// Uniform cell grid over the particles' bounding box; cells of at least one interaction range (2 r_max +
+// skin), so the neighbours of a particle are in its own and the 26 adjacent cells.
+struct CellGrid {
+  Vec3 lo = Vec3::Zero();
+  double cell = 1.0;
+  std::array<std::int64_t, 3> dims{};
+  std::vector<std::size_t> cell_of;  // (n) cell of each slot
+  std::vector<Index> cell_begin;     // (cells + 1) CSR over cells
+  std::vector<Index> order;          // (n) slots ordered by cell
+
+  std::int64_t coord(const Vec3& x, int a) const {
+    return std::clamp(static_cast<std::int64_t>((x[a] - lo[a]) / cell), std::int64_t{0}, dims[a] - 1);
+  }
+  std::size_t index(std::int64_t cx, std::int64_t cy, std::int64_t cz) const {
+    return static_cast<std::size_t>((cz * dims[1] + cy) * dims[0] + cx);
+  }
+};
+
+// Sets the skin and bins the particles into the grid.
+CellGrid build_cell_grid(World& w) {
+  const Particles& P = w.particles;
+  const Index n = P.size();
   double r_min = 1e300, r_max = 0.0;
   Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
   for (Index i = 0; i < n; ++i) {
@@ -141,52 +172,54 @@ void rebuild_neighbours(World& w) {
     r_min = r_max = 1.0;
     lo = hi = Vec3::Zero();
   }
-  nb.skin = w.neighbour.skin > 0.0 ? w.neighbour.skin : 0.3 * r_min;
-  double cell = 2.0 * r_max + nb.skin;
-  std::array<std::int64_t, 3> dims{};
+  w.nb.skin = w.neighbour.skin > 0.0 ? w.neighbour.skin : 0.3 * r_min;
+  CellGrid g;
+  g.lo = lo;
+  g.cell = 2.0 * r_max + w.nb.skin;
   for (;;) {
-    for (int a = 0; a < 3; ++a) dims[a] = static_cast<std::int64_t>((hi[a] - lo[a]) / cell) + 1;
-    if (dims[0] * dims[1] * dims[2] <= 8 * static_cast<std::int64_t>(n) + 64) break;
-    cell *= 1.5;  // a few far-flung particles must not explode the grid
+    for (int a = 0; a < 3; ++a) g.dims[a] = static_cast<std::int64_t>((hi[a] - lo[a]) / g.cell) + 1;
+    if (g.dims[0] * g.dims[1] * g.dims[2] <= 8 * static_cast<std::int64_t>(n) + 64) break;
+    g.cell *= 1.5;  // a few far-flung particles must not explode the grid
   }
-  const auto ncell = static_cast<std::size_t>(dims[0] * dims[1] * dims[2]);
-  auto cell_coord = [&](const Vec3& x, int a) {
-    return std::clamp(static_cast<std::int64_t>((x[a] - lo[a]) / cell), std::int64_t{0}, dims[a] - 1);
-  };
-  auto cell_index = [&](std::int64_t cx, std::int64_t cy, std::int64_t cz) {
-    return static_cast<std::size_t>((cz * dims[1] + cy) * dims[0] + cx);
-  };
-  std::vector<std::size_t> cell_of(n);
-  std::vector<Index> cell_begin(ncell + 1, 0);
+  const auto ncell = static_cast<std::size_t>(g.dims[0] * g.dims[1] * g.dims[2]);
+  g.cell_of.resize(n);
+  g.cell_begin.assign(ncell + 1, 0);
   for (Index i = 0; i < n; ++i) {
-    cell_of[i] = cell_index(cell_coord(P.x[i], 0), cell_coord(P.x[i], 1), cell_coord(P.x[i], 2));
-    ++cell_begin[cell_of[i] + 1];
+    g.cell_of[i] = g.index(g.coord(P.x[i], 0), g.coord(P.x[i], 1), g.coord(P.x[i], 2));
+    ++g.cell_begin[g.cell_of[i] + 1];
   }
-  for (std::size_t c = 0; c < ncell; ++c) cell_begin[c + 1] += cell_begin[c];
-  std::vector<Index> order(n);
-  {
-    std::vector<Index> fill(cell_begin.begin(), cell_begin.end() - 1);
-    for (Index i = 0; i < n; ++i) order[fill[cell_of[i]]++] = i;
-  }
-  if (w.neighbour.sort_particles) {
-    P.permute(order);
-    std::vector<std::size_t> c2(n);
-    for (Index k = 0; k < n; ++k) c2[k] = cell_of[order[k]];
-    cell_of.swap(c2);
-    for (Index k = 0; k < n; ++k) order[k] = k;
-  }
+  for (std::size_t c = 0; c < ncell; ++c) g.cell_begin[c + 1] += g.cell_begin[c];
+  g.order.resize(n);
+  std::vector<Index> fill(g.cell_begin.begin(), g.cell_begin.end() - 1);
+  for (Index i = 0; i < n; ++i) g.order[fill[g.cell_of[i]]++] = i;
+  return g;
+}
 
-  // 3. ball-ball half list (count pass, then fill pass; both parallel over rows)
+// Re-sorts the particles by cell (cache locality); the grid then lists slots 0..n-1 in order.
+void sort_by_cell(Particles& P, CellGrid& g) {
+  const Index n = P.size();
+  P.permute(g.order);
+  std::vector<std::size_t> c2(n);
+  for (Index k = 0; k < n; ++k) c2[k] = g.cell_of[g.order[k]];
+  g.cell_of.swap(c2);
+  for (Index k = 0; k < n; ++k) g.order[k] = k;
+}
+
+// Ball-ball half list: count pass, then fill pass, both parallel over rows; each row sorted.
+void build_pair_list(World& w, const CellGrid& g) {
+  const Particles& P = w.particles;
+  NeighbourData& nb = w.nb;
+  const Index n = P.size();
   const double skin = nb.skin;
   auto for_each_neighbour = [&](Index i, auto&& fn) {
     const Vec3& xi = P.x[i];
-    const std::int64_t cx = cell_coord(xi, 0), cy = cell_coord(xi, 1), cz = cell_coord(xi, 2);
-    for (std::int64_t z = std::max<std::int64_t>(cz - 1, 0); z <= std::min(cz + 1, dims[2] - 1); ++z)
-      for (std::int64_t y = std::max<std::int64_t>(cy - 1, 0); y <= std::min(cy + 1, dims[1] - 1); ++y)
-        for (std::int64_t x = std::max<std::int64_t>(cx - 1, 0); x <= std::min(cx + 1, dims[0] - 1); ++x) {
-          const std::size_t c = cell_index(x, y, z);
-          for (Index k = cell_begin[c]; k < cell_begin[c + 1]; ++k) {
-            const Index j = order[k];
+    const std::int64_t cx = g.coord(xi, 0), cy = g.coord(xi, 1), cz = g.coord(xi, 2);
+    for (std::int64_t z = std::max<std::int64_t>(cz - 1, 0); z <= std::min(cz + 1, g.dims[2] - 1); ++z)
+      for (std::int64_t y = std::max<std::int64_t>(cy - 1, 0); y <= std::min(cy + 1, g.dims[1] - 1); ++y)
+        for (std::int64_t x = std::max<std::int64_t>(cx - 1, 0); x <= std::min(cx + 1, g.dims[0] - 1); ++x) {
+          const std::size_t c = g.index(x, y, z);
+          for (Index k = g.cell_begin[c]; k < g.cell_begin[c + 1]; ++k) {
+            const Index j = g.order[k];
             if (j <= i) continue;
             const double cut = P.radius[i] + P.radius[j] + skin;
             if ((P.x[j] - xi).squaredNorm() < cut * cut) fn(j);
@@ -201,8 +234,7 @@ void rebuild_neighbours(World& w) {
     nb.row_start[i + 1] = c;
   }
   for (Index i = 0; i < n; ++i) nb.row_start[i + 1] += nb.row_start[i];
-  const Index npair = nb.row_start[n];
-  nb.pair_j.resize(npair);
+  nb.pair_j.resize(nb.row_start[n]);
 #pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
   for (Index i = 0; i < n; ++i) {
     Index p = nb.row_start[i];
@@ -210,18 +242,26 @@ void rebuild_neighbours(World& w) {
     // fixed order within a row, independent of the cell traversal
     std::sort(nb.pair_j.begin() + nb.row_start[i], nb.pair_j.begin() + nb.row_start[i + 1]);
   }
-  // transpose
+}
+
+// Transpose of the half list: for each particle, the pairs where it is j, ordered by i.
+void build_transpose(NeighbourData& nb, Index n) {
+  const Index npair = nb.row_start[n];
   nb.col_start.assign(n + 1, 0);
   for (Index p = 0; p < npair; ++p) ++nb.col_start[nb.pair_j[p] + 1];
   for (Index i = 0; i < n; ++i) nb.col_start[i + 1] += nb.col_start[i];
   nb.col_pair.resize(npair);
-  {
-    std::vector<Index> fill(nb.col_start.begin(), nb.col_start.end() - 1);
-    for (Index i = 0; i < n; ++i)
-      for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p) nb.col_pair[fill[nb.pair_j[p]]++] = p;
-  }
+  std::vector<Index> fill(nb.col_start.begin(), nb.col_start.end() - 1);
+  for (Index i = 0; i < n; ++i)
+    for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p) nb.col_pair[fill[nb.pair_j[p]]++] = p;
+}
 
-  // 4. ball-wall candidates
+// Ball-wall candidates per particle (count pass, then fill pass), walls in index order.
+void build_wall_candidates(World& w) {
+  const Particles& P = w.particles;
+  NeighbourData& nb = w.nb;
+  const Index n = P.size();
+  const double skin = nb.skin;
   const Index nwall = static_cast<Index>(w.walls.size());
   nb.wall_start.assign(n + 1, 0);
 #pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
@@ -232,16 +272,21 @@ void rebuild_neighbours(World& w) {
     nb.wall_start[i + 1] = c;
   }
   for (Index i = 0; i < n; ++i) nb.wall_start[i + 1] += nb.wall_start[i];
-  const Index nq = nb.wall_start[n];
-  nb.wall_id.resize(nq);
+  nb.wall_id.resize(nb.wall_start[n]);
 #pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
   for (Index i = 0; i < n; ++i) {
     Index q = nb.wall_start[i];
     for (Index k = 0; k < nwall; ++k)
       if (wall_contact(w.walls[k], P.x[i], P.radius[i], skin)) nb.wall_id[q++] = k;
   }
+}
 
-  // 5. carry the histories over by key
+// Fresh per-contact slots; the histories of contacts that were active carry over by key.
+void carry_histories(World& w, const OldHistories& old) {
+  const Particles& P = w.particles;
+  NeighbourData& nb = w.nb;
+  const Index n = P.size();
+  const Index npair = nb.row_start[n], nq = nb.wall_start[n];
   nb.pair_hist.assign(npair, ContactHistory{});
   nb.pair_active.assign(npair, 0);
   nb.pair_force.assign(npair, Vec3::Zero());
@@ -252,212 +297,288 @@ void rebuild_neighbours(World& w) {
   nb.wall_force.assign(nq, Vec3::Zero());
   nb.wall_point.assign(nq, Vec3::Zero());
   nb.wall_torque.assign(nq, Vec3::Zero());
-  if (!old_pairs.empty() || !old_walls.empty()) {
+  if (old.empty()) return;
 #pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
-    for (Index i = 0; i < n; ++i) {
-      for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p)
-        if (const Keyed* k = find_history(old_pairs, pair_key(P.id[i], P.id[nb.pair_j[p]]))) {
-          nb.pair_hist[p] = history_for(*k, P.id[i]);
-          nb.pair_active[p] = 1;
-        }
-      for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q)
-        if (const Keyed* k = find_history(old_walls, wall_key(P.id[i], nb.wall_id[q]))) {
-          nb.wall_hist[q] = k->h;  // the ball is always body i of a wall contact
-          nb.wall_active[q] = 1;
-        }
-    }
+  for (Index i = 0; i < n; ++i) {
+    for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p)
+      if (const Keyed* k = find_history(old.pairs, pair_key(P.id[i], P.id[nb.pair_j[p]]))) {
+        nb.pair_hist[p] = history_for(*k, P.id[i]);
+        nb.pair_active[p] = 1;
+      }
+    for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q)
+      if (const Keyed* k = find_history(old.walls, wall_key(P.id[i], nb.wall_id[q]))) {
+        nb.wall_hist[q] = k->h;  // the ball is always body i of a wall contact
+        nb.wall_active[q] = 1;
+      }
   }
+}
 
-  nb.x_ref = P.x;
+// Positions and wall poses the next needs_rebuild() measures displacements from.
+void record_reference(World& w) {
+  NeighbourData& nb = w.nb;
+  nb.x_ref = w.particles.x;
   nb.wall_offset_ref.resize(w.walls.size());
   nb.wall_angle_ref.resize(w.walls.size());
   for (std::size_t k = 0; k < w.walls.size(); ++k) {
     nb.wall_offset_ref[k] = w.walls[k].offset;
     nb.wall_angle_ref[k] = w.walls[k].angle;
   }
-  nb.valid = true;
+}
+
+}  // namespace
+
+void rebuild_neighbours(World& w) {
+  const OldHistories old = histories_by_key(w);
+  CellGrid grid = build_cell_grid(w);
+  if (w.neighbour.sort_particles) sort_by_cell(w.particles, grid);
+  build_pair_list(w, grid);
+  build_transpose(w.nb, w.particles.size());
+  build_wall_candidates(w);
+  carry_histories(w, old);
+  record_reference(w);
+  w.nb.valid = true;
   ++w.profile.rebuilds;
 }
 
-StepStatus step(World& w) {
-  Particles& P = w.particles;
-  NeighbourData& nb = w.nb;
-  const Index n = P.size();
-  const double dt = w.dt;
-  if (!(dt > 0.0)) throw DemError("step: dt must be > 0 (call set_auto_timestep or set dt)");
+// --- step, in its stages ------------------------------------------------------------------------------
 
+namespace {
+
+// What every stage of one step reads: the world and the step's constants.
+struct StepContext {
+  World& w;
+  Particles& P;
+  NeighbourData& nb;
+  const ContactModel& model;
+  const Index n;
+  const double dt;
+};
+
+void stage_neighbours(StepContext& c) {
+  if (needs_rebuild(c.w)) rebuild_neighbours(c.w);
+}
+
+// Ball-ball contact law, parallel over rows: each pair writes only its own slots.
+void stage_contact_forces(StepContext& c) {
+  Particles& P = c.P;
+  NeighbourData& nb = c.nb;
+  const Index n = c.n;
+  const double dt = c.dt;
+  const ContactModel& model = c.model;
+  const LinearParams& bb = model.ball_ball;
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+  for (Index i = 0; i < n; ++i) {
+    const Vec3 xi = P.x[i];
+    const double ri = P.radius[i];
+    for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p) {
+      const Index j = nb.pair_j[p];
+      const Vec3 d = xi - P.x[j];
+      const double rs = ri + P.radius[j];
+      const double dist2 = d.squaredNorm();
+      if (dist2 >= rs * rs) {
+        if (nb.pair_active[p]) {
+          nb.pair_active[p] = 0;
+          nb.pair_hist[p] = ContactHistory{};
+          nb.pair_force[p].setZero();
+          nb.pair_torque_i[p].setZero();
+          nb.pair_torque_j[p].setZero();
+        }
+        continue;
+      }
+      const double rj = P.radius[j];
+      const double dist = std::sqrt(dist2);
+      ContactGeom g;
+      g.n = d / dist;
+      g.delta = rs - dist;
+      g.v_rel = (P.v[i] - ri * P.w[i].cross(g.n)) - (P.v[j] + rj * P.w[j].cross(g.n));
+      g.w_rel = P.w[i] - P.w[j];
+      g.r_eff = ri * rj / rs;
+      g.m_eff = P.mass[i] * P.mass[j] / (P.mass[i] + P.mass[j]);
+      const ContactOut out = contact_force(bb, model, g, dt, nb.pair_hist[p]);
+      nb.pair_active[p] = 1;
+      nb.pair_force[p] = out.force;
+      const Vec3 nxs = g.n.cross(out.shear);
+      nb.pair_torque_i[p] = -ri * nxs + out.moment;
+      nb.pair_torque_j[p] = -rj * nxs - out.moment;
+    }
+  }
+}
+
+// Ball-wall contact law, parallel over particles: each writes its own candidate slots.
+void wall_contacts(StepContext& c) {
+  Particles& P = c.P;
+  NeighbourData& nb = c.nb;
+  const Index n = c.n;
+  const double dt = c.dt;
+  const ContactModel& model = c.model;
+  const LinearParams& bw = model.ball_wall;
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+  for (Index i = 0; i < n; ++i) {
+    const double ri = P.radius[i];
+    for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
+      const Wall& wall = c.w.walls[nb.wall_id[q]];
+      const auto wc = wall_contact(wall, P.x[i], ri);
+      if (!wc || !(wc->delta > 0.0)) {
+        if (nb.wall_active[q]) {
+          nb.wall_active[q] = 0;
+          nb.wall_hist[q] = ContactHistory{};
+          nb.wall_force[q].setZero();
+          nb.wall_torque[q].setZero();
+        }
+        continue;
+      }
+      ContactGeom cg;
+      cg.n = wc->n;
+      cg.delta = wc->delta;
+      cg.v_rel = (P.v[i] - ri * P.w[i].cross(wc->n)) - wall_velocity_at(wall, wc->point);
+      cg.w_rel = P.w[i] - wall.motion.omega * wall.motion.axis;
+      cg.r_eff = ri;
+      cg.m_eff = P.mass[i];
+      const ContactOut out = contact_force(bw, model, cg, dt, nb.wall_hist[q]);
+      nb.wall_active[q] = 1;
+      nb.wall_force[q] = out.force;
+      nb.wall_point[q] = wc->point;
+      nb.wall_torque[q] = -ri * wc->n.cross(out.shear) + out.moment;
+    }
+  }
+}
+
+// Force, torque and contact count on each wall: partial sums over fixed blocks of particles (in
+// parallel), then the blocks in order.
+void wall_load_sums(StepContext& c) {
+  const Particles& P = c.P;
+  NeighbourData& nb = c.nb;
+  const Index n = c.n;
+  std::vector<Wall>& walls = c.w.walls;
+  const Index nblk = (n + kWallBlock - 1) / kWallBlock;
+  const std::size_t nw = walls.size();
+  auto& part = nb.wall_block_load;
+  if (part.size() != static_cast<std::size_t>(nblk) * nw)
+    part.assign(static_cast<std::size_t>(nblk) * nw, {});
+  auto& axis_point = nb.wall_axis_point;
+  axis_point.resize(nw);
+  for (std::size_t k = 0; k < nw; ++k) axis_point[k] = wall_axis_point(walls[k]);
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+  for (Index b = 0; b < nblk; ++b) {
+    NeighbourData::WallLoad* L = &part[static_cast<std::size_t>(b) * nw];
+    for (std::size_t k = 0; k < nw; ++k) L[k] = NeighbourData::WallLoad{};
+    const Index end = std::min<Index>(n, (b + 1) * kWallBlock);
+    for (Index i = b * kWallBlock; i < end; ++i)
+      for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
+        if (!nb.wall_active[q]) continue;
+        NeighbourData::WallLoad& l = L[nb.wall_id[q]];
+        l.force -= nb.wall_force[q];
+        // reaction of the ball's force (applied at x_i - R n, the ball's lever arm) and of its rolling
+        // moment: wall_torque[q] is the ball's torque about its centre, so this is exactly minus the
+        // ball's angular-momentum change about the axis point
+        l.torque -= (P.x[i] - axis_point[nb.wall_id[q]]).cross(nb.wall_force[q]) + nb.wall_torque[q];
+        ++l.contacts;
+      }
+  }
+  for (std::size_t k = 0; k < nw; ++k) {
+    Wall& wall = walls[k];
+    wall.force.setZero();
+    wall.torque.setZero();
+    wall.contacts = 0;
+    for (Index b = 0; b < nblk; ++b) {
+      const NeighbourData::WallLoad& l = part[static_cast<std::size_t>(b) * nw + k];
+      wall.force += l.force;
+      wall.torque += l.torque;
+      wall.contacts += l.contacts;
+    }
+  }
+}
+
+void stage_walls(StepContext& c) {
+  wall_contacts(c);
+  wall_load_sums(c);
+}
+
+// Per particle (parallel): the sum of its own pair and wall slots in a fixed order, gravity, local
+// damping, and the leapfrog update. Returns true if a particle's state is no longer finite.
+bool stage_gather_integrate(StepContext& c) {
+  Particles& P = c.P;
+  const NeighbourData& nb = c.nb;
+  const Index n = c.n;
+  const double dt = c.dt;
+  const double alpha = c.model.local_damping;
+  const Vec3 g = c.w.gravity;
+  const bool move = !c.w.fixed_particles;
+  bool bad = false;
+#pragma omp parallel for schedule(static) reduction(|| : bad) if (n >= kParallelMin)
+  for (Index i = 0; i < n; ++i) {
+    Vec3 F = P.mass[i] * g;
+    Vec3 T = Vec3::Zero();
+    for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p) {
+      F += nb.pair_force[p];
+      T += nb.pair_torque_i[p];
+    }
+    for (Index k = nb.col_start[i]; k < nb.col_start[i + 1]; ++k) {
+      const Index p = nb.col_pair[k];
+      F -= nb.pair_force[p];
+      T += nb.pair_torque_j[p];
+    }
+    for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
+      F += nb.wall_force[q];
+      T += nb.wall_torque[q];
+    }
+    P.f[i] = F;
+    P.t[i] = T;
+    if (alpha > 0.0) {
+      // Local damping F_d = -alpha |F| sign(v) per component. v is taken at time t, estimated as
+      // v(t - dt/2) + F dt / 2m (as YADE's NewtonIntegrator): with the lagged half-step velocity
+      // alone, a particle whose velocity flips sign within a step is pushed along its new velocity,
+      // and a resting bed never settles.
+      const Vec3 vt = P.v[i] + (0.5 * dt * P.inv_mass[i]) * F;
+      const Vec3 wt = P.w[i] + (0.5 * dt * P.inv_inertia[i]) * T;
+      for (int a = 0; a < 3; ++a) {
+        const double fv = F[a] * vt[a], tw = T[a] * wt[a];
+        F[a] *= 1.0 - alpha * (fv > 0.0 ? 1.0 : (fv < 0.0 ? -1.0 : 0.0));
+        T[a] *= 1.0 - alpha * (tw > 0.0 ? 1.0 : (tw < 0.0 ? -1.0 : 0.0));
+      }
+    }
+    if (move) {
+      P.v[i] += (dt * P.inv_mass[i]) * F;
+      P.w[i] += (dt * P.inv_inertia[i]) * T;
+      P.x[i] += dt * P.v[i];
+    }
+    bad = bad || !finite(P.x[i]) || !finite(P.v[i]) || !finite(P.w[i]);
+  }
+  return bad;
+}
+
+void stage_move_walls(StepContext& c) {
+  for (Wall& wall : c.w.walls) advance_wall(wall, c.dt);
+}
+
+}  // namespace
+
+StepStatus step(World& w) {
+  if (!(w.dt > 0.0)) throw DemError("step: dt must be > 0 (call set_auto_timestep or set dt)");
+  // (a rebuild may re-sort the particles, never add or remove one: n holds for the whole step)
+  StepContext c{w, w.particles, w.nb, w.model, w.particles.size(), w.dt};
   {
     Timer t(w.profile, Stage::neighbours);
-    if (needs_rebuild(w)) rebuild_neighbours(w);
+    stage_neighbours(c);
   }
-
-  const LinearParams& bb = w.model.ball_ball;
-  const LinearParams& bw = w.model.ball_wall;
-  const ContactModel& model = w.model;
-
   {
     Timer t(w.profile, Stage::contact_forces);
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-    for (Index i = 0; i < n; ++i) {
-      const Vec3 xi = P.x[i];
-      const double ri = P.radius[i];
-      for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p) {
-        const Index j = nb.pair_j[p];
-        const Vec3 d = xi - P.x[j];
-        const double rs = ri + P.radius[j];
-        const double dist2 = d.squaredNorm();
-        if (dist2 >= rs * rs) {
-          if (nb.pair_active[p]) {
-            nb.pair_active[p] = 0;
-            nb.pair_hist[p] = ContactHistory{};
-            nb.pair_force[p].setZero();
-            nb.pair_torque_i[p].setZero();
-            nb.pair_torque_j[p].setZero();
-          }
-          continue;
-        }
-        const double rj = P.radius[j];
-        const double dist = std::sqrt(dist2);
-        ContactGeom g;
-        g.n = d / dist;
-        g.delta = rs - dist;
-        g.v_rel = (P.v[i] - ri * P.w[i].cross(g.n)) - (P.v[j] + rj * P.w[j].cross(g.n));
-        g.w_rel = P.w[i] - P.w[j];
-        g.r_eff = ri * rj / rs;
-        g.m_eff = P.mass[i] * P.mass[j] / (P.mass[i] + P.mass[j]);
-        const ContactOut out = contact_force(bb, model, g, dt, nb.pair_hist[p]);
-        nb.pair_active[p] = 1;
-        nb.pair_force[p] = out.force;
-        const Vec3 nxs = g.n.cross(out.shear);
-        nb.pair_torque_i[p] = -ri * nxs + out.moment;
-        nb.pair_torque_j[p] = -rj * nxs - out.moment;
-      }
-    }
+    stage_contact_forces(c);
   }
-
   {
     Timer t(w.profile, Stage::walls);
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-    for (Index i = 0; i < n; ++i) {
-      const double ri = P.radius[i];
-      for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
-        const Wall& wall = w.walls[nb.wall_id[q]];
-        const auto c = wall_contact(wall, P.x[i], ri);
-        if (!c || !(c->delta > 0.0)) {
-          if (nb.wall_active[q]) {
-            nb.wall_active[q] = 0;
-            nb.wall_hist[q] = ContactHistory{};
-            nb.wall_force[q].setZero();
-            nb.wall_torque[q].setZero();
-          }
-          continue;
-        }
-        ContactGeom cg;
-        cg.n = c->n;
-        cg.delta = c->delta;
-        cg.v_rel = (P.v[i] - ri * P.w[i].cross(c->n)) - wall_velocity_at(wall, c->point);
-        cg.w_rel = P.w[i] - wall.motion.omega * wall.motion.axis;
-        cg.r_eff = ri;
-        cg.m_eff = P.mass[i];
-        const ContactOut out = contact_force(bw, model, cg, dt, nb.wall_hist[q]);
-        nb.wall_active[q] = 1;
-        nb.wall_force[q] = out.force;
-        nb.wall_point[q] = c->point;
-        nb.wall_torque[q] = -ri * c->n.cross(out.shear) + out.moment;
-      }
-    }
-    // wall loads: partial sums over fixed blocks of particles (in parallel), then the blocks in order
-    const Index nblk = (n + kWallBlock - 1) / kWallBlock;
-    const std::size_t nw = w.walls.size();
-    auto& part = nb.wall_block_load;
-    if (part.size() != static_cast<std::size_t>(nblk) * nw)
-      part.assign(static_cast<std::size_t>(nblk) * nw, {});
-    auto& axis_point = nb.wall_axis_point;
-    axis_point.resize(nw);
-    for (std::size_t k = 0; k < nw; ++k) axis_point[k] = wall_axis_point(w.walls[k]);
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-    for (Index b = 0; b < nblk; ++b) {
-      NeighbourData::WallLoad* L = &part[static_cast<std::size_t>(b) * nw];
-      for (std::size_t k = 0; k < nw; ++k) L[k] = NeighbourData::WallLoad{};
-      const Index end = std::min<Index>(n, (b + 1) * kWallBlock);
-      for (Index i = b * kWallBlock; i < end; ++i)
-        for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
-          if (!nb.wall_active[q]) continue;
-          NeighbourData::WallLoad& l = L[nb.wall_id[q]];
-          l.force -= nb.wall_force[q];
-          // reaction of the ball's force (applied at x_i - R n, the ball's lever arm) and of its rolling
-          // moment: wall_torque[q] is the ball's torque about its centre, so this is exactly minus the
-          // ball's angular-momentum change about the axis point
-          l.torque -= (P.x[i] - axis_point[nb.wall_id[q]]).cross(nb.wall_force[q]) + nb.wall_torque[q];
-          ++l.contacts;
-        }
-    }
-    for (std::size_t k = 0; k < nw; ++k) {
-      Wall& wall = w.walls[k];
-      wall.force.setZero();
-      wall.torque.setZero();
-      wall.contacts = 0;
-      for (Index b = 0; b < nblk; ++b) {
-        const NeighbourData::WallLoad& l = part[static_cast<std::size_t>(b) * nw + k];
-        wall.force += l.force;
-        wall.torque += l.torque;
-        wall.contacts += l.contacts;
-      }
-    }
+    stage_walls(c);
   }
-
   bool bad = false;
   {
     Timer t(w.profile, Stage::gather_integrate);
-    const double alpha = model.local_damping;
-    const Vec3 g = w.gravity;
-    const bool move = !w.fixed_particles;
-#pragma omp parallel for schedule(static) reduction(|| : bad) if (n >= kParallelMin)
-    for (Index i = 0; i < n; ++i) {
-      Vec3 F = P.mass[i] * g;
-      Vec3 T = Vec3::Zero();
-      for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p) {
-        F += nb.pair_force[p];
-        T += nb.pair_torque_i[p];
-      }
-      for (Index k = nb.col_start[i]; k < nb.col_start[i + 1]; ++k) {
-        const Index p = nb.col_pair[k];
-        F -= nb.pair_force[p];
-        T += nb.pair_torque_j[p];
-      }
-      for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
-        F += nb.wall_force[q];
-        T += nb.wall_torque[q];
-      }
-      P.f[i] = F;
-      P.t[i] = T;
-      if (alpha > 0.0) {
-        // Local damping F_d = -alpha |F| sign(v) per component. v is taken at time t, estimated as
-        // v(t - dt/2) + F dt / 2m (as YADE's NewtonIntegrator): with the lagged half-step velocity
-        // alone, a particle whose velocity flips sign within a step is pushed along its new velocity,
-        // and a resting bed never settles.
-        const Vec3 vt = P.v[i] + (0.5 * dt * P.inv_mass[i]) * F;
-        const Vec3 wt = P.w[i] + (0.5 * dt * P.inv_inertia[i]) * T;
-        for (int a = 0; a < 3; ++a) {
-          const double fv = F[a] * vt[a], tw = T[a] * wt[a];
-          F[a] *= 1.0 - alpha * (fv > 0.0 ? 1.0 : (fv < 0.0 ? -1.0 : 0.0));
-          T[a] *= 1.0 - alpha * (tw > 0.0 ? 1.0 : (tw < 0.0 ? -1.0 : 0.0));
-        }
-      }
-      if (move) {
-        P.v[i] += (dt * P.inv_mass[i]) * F;
-        P.w[i] += (dt * P.inv_inertia[i]) * T;
-        P.x[i] += dt * P.v[i];
-      }
-      bad = bad || !finite(P.x[i]) || !finite(P.v[i]) || !finite(P.w[i]);
-    }
+    bad = stage_gather_integrate(c);
   }
-
   {
     Timer t(w.profile, Stage::move_walls);
-    for (Wall& wall : w.walls) advance_wall(wall, dt);
+    stage_move_walls(c);
   }
-  w.time += dt;
+  w.time += w.dt;
   ++w.step_count;
   return bad ? StepStatus::non_finite : StepStatus::ok;
 }

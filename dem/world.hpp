@@ -110,6 +110,38 @@ void rebuild_neighbours(World& w);
 std::int64_t active_pair_contacts(const World& w);
 std::int64_t active_wall_contacts(const World& w);
 
+// The active contacts of the last step, in a fixed order. Pair callbacks get (i, j, p): slots i < j and
+// the pair slot p into nb.pair_*; wall callbacks get (i, wall, q): the particle slot, the wall index and
+// the candidate slot q into nb.wall_*. Lists that do not match the particles (no step yet) have none.
+//   for_each_active_pair          rows i ascending, each row's j ascending (= pair slots ascending)
+//   for_each_active_wall_contact  particles i ascending, each one's walls in index order (= q ascending)
+//   for_each_active_contact       per particle i ascending: its pairs (i, j > i), then its wall contacts
+// Sums over contacts keep their order, so results built on these do not depend on the thread count.
+inline bool contact_lists_match(const World& w) {
+  const auto n1 = static_cast<std::size_t>(w.particles.size()) + 1;
+  return w.nb.row_start.size() == n1 && w.nb.wall_start.size() == n1;
+}
+template <class OnPair, class OnWall>
+void for_each_active_contact(const World& w, OnPair&& on_pair, OnWall&& on_wall) {
+  if (!contact_lists_match(w)) return;
+  const NeighbourData& nb = w.nb;
+  for (Index i = 0; i < w.particles.size(); ++i) {
+    for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p)
+      if (nb.pair_active[p]) on_pair(i, nb.pair_j[p], p);
+    for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q)
+      if (nb.wall_active[q]) on_wall(i, nb.wall_id[q], q);
+  }
+}
+template <class OnPair>
+void for_each_active_pair(const World& w, OnPair&& on_pair) {
+  for_each_active_contact(w, on_pair, [](Index, Index, Index) {});
+}
+template <class OnWall>
+void for_each_active_wall_contact(const World& w, OnWall&& on_wall) {
+  for_each_active_contact(
+      w, [](Index, Index, Index) {}, on_wall);
+}
+
 // FNV-1a hash over the full dynamic state (particles, histories, walls, time) for determinism tests.
 std::uint64_t state_hash(const World& w);
 

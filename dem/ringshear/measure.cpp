@@ -66,7 +66,6 @@ double global_porosity(const World& w, const Cell& cell) {
 Sample take_sample(const World& w, const Cell& cell, const RingShearConfig& cfg, const ShearReference& ref,
                    double servo_error) {
   const Particles& P = w.particles;
-  const NeighbourData& nb = w.nb;
   Sample s{};
   const double h = cell.top_z(w);
   const double theta = cell.bottom_angle(w) - ref.theta0;
@@ -112,13 +111,11 @@ Sample take_sample(const World& w, const Cell& cell, const RingShearConfig& cfg,
   const Index n = P.size();
   std::vector<int> nc(n, 0);
   std::int64_t contacts = 0;
-  for (Index i = 0; i < n; ++i)
-    for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p)
-      if (nb.pair_active[p]) {
-        ++nc[i];
-        ++nc[nb.pair_j[p]];
-        ++contacts;
-      }
+  for_each_active_pair(w, [&](Index i, Index j, Index) {
+    ++nc[i];
+    ++nc[j];
+    ++contacts;
+  });
   s.cn = n > 0 ? 2.0 * double(contacts) / double(n) : 0.0;
   std::int64_t n0 = 0, n1 = 0;
   for (int c : nc) {
