@@ -21,7 +21,6 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
-find_package(spdlog REQUIRED)
 find_package(Catch2 2 REQUIRED)
 
 add_library(ringshear_warnings INTERFACE)
@@ -32,10 +31,15 @@ target_compile_options(ringshear_warnings INTERFACE -Wall -Wextra -Wpedantic -Ws
 if(RINGSHEAR_WARNINGS_AS_ERRORS)
   target_compile_options(ringshear_warnings INTERFACE -Werror)
 endif()
+# AddressSanitizer + UBSan (debug preset). Every target of the project links ringshear_warnings, so the
+# sanitizers ride along with it; nothing else is built with them.
+add_library(ringshear_sanitizers INTERFACE)
 if(RINGSHEAR_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+  target_compile_options(ringshear_sanitizers INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                                        -fno-sanitize-recover=undefined)
+  target_link_options(ringshear_sanitizers INTERFACE -fsanitize=address,undefined)
 endif()
+target_link_libraries(ringshear_warnings INTERFACE ringshear_sanitizers)
 
 # Git commit recorded in every output (provenance): regenerated at every build, not only at configure
 # time, so results never carry a stale commit (cmake/git_commit.cmake; "-dirty" for local changes).

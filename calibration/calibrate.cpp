@@ -6,10 +6,10 @@
 #include <filesystem>
 #include <limits>
 
-#include "dem/checkpoint.hpp"
+#include "dem/common/csv.hpp"
+#include "dem/common/files.hpp"
 #include "dem/ringshear/config_toml.hpp"
 #include "dem/ringshear/provenance.hpp"
-#include "study/csv_table.hpp"
 
 namespace calib {
 
@@ -189,7 +189,7 @@ void write_result_tables(const Evaluator& ev, const CalibrationResult& r, const 
     p += s.free[k].key + "," + s.free[k].name() + "," + g(s.free[k].lo) + "," + g(s.free[k].hi) + "," +
          g(r.start[k]) + "," + g(r.best[k]) + "," + g(se) + "\n";
   }
-  dem::write_file_atomic(dir + "/parameters.csv", p);
+  common::write_file_atomic(dir + "/parameters.csv", p);
   std::string f = "line,case,metric,target,sigma,simulated,residual,normalised_residual,noise_sd\n";
   for (std::size_t i = 0; i < T.size(); ++i) {
     const double y = r.y_best.size() > i ? r.y_best[i] : std::nan("");
@@ -198,7 +198,7 @@ void write_result_tables(const Evaluator& ev, const CalibrationResult& r, const 
          g(T[i].sigma) + "," + g(y) + "," + g(y - T[i].value) + "," + g((y - T[i].value) / T[i].sigma) + "," +
          g(sd) + "\n";
   }
-  dem::write_file_atomic(dir + "/fit.csv", f);
+  common::write_file_atomic(dir + "/fit.csv", f);
   if (r.jacobian.size() > 0) {
     std::string t = "case,metric,parameter,dy_dp,normalised,step,step_over_noise,one_sided\n";
     for (std::size_t i = 0; i < T.size(); ++i)
@@ -208,7 +208,7 @@ void write_result_tables(const Evaluator& ev, const CalibrationResult& r, const 
              g(r.sensitivity(I, K)) + "," + g(r.fd_step[k]) + "," + g(r.step_over_noise(I, K)) + "," +
              (r.one_sided[k] ? "1" : "0") + "\n";
       }
-    dem::write_file_atomic(dir + "/sensitivity.csv", t);
+    common::write_file_atomic(dir + "/sensitivity.csv", t);
     std::string c = "parameter";
     for (std::size_t k = 0; k < n; ++k) c += "," + s.free[k].name();
     c += "\n";
@@ -218,7 +218,7 @@ void write_result_tables(const Evaluator& ev, const CalibrationResult& r, const 
         c += "," + g(r.uncertainty.correlation(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)));
       c += "\n";
     }
-    dem::write_file_atomic(dir + "/correlation.csv", c);
+    common::write_file_atomic(dir + "/correlation.csv", c);
   }
   if (!r.morris.empty()) {
     std::string mo = "output,parameter,mu,mu_star,sigma,mu_star_se\n";
@@ -227,7 +227,7 @@ void write_result_tables(const Evaluator& ev, const CalibrationResult& r, const 
         mo += r.morris_outputs[o] + "," + s.free[k].name() + "," + g(r.morris[o].mu[k]) + "," +
               g(r.morris[o].mu_star[k]) + "," + g(r.morris[o].sigma[k]) + "," + g(r.morris[o].mu_star_se[k]) +
               "\n";
-    dem::write_file_atomic(dir + "/morris.csv", mo);
+    common::write_file_atomic(dir + "/morris.csv", mo);
   }
   // every invocation of this calibration (a killed one leaves no row; its finished cases are cached and
   // counted by the rerun as cached): simulations and wall time in all
@@ -236,7 +236,7 @@ void write_result_tables(const Evaluator& ev, const CalibrationResult& r, const 
   double wall_total = r.wall_s;
   int invocations = 1;
   if (std::filesystem::exists(dir + "/runs.csv")) {
-    const study::CsvTable old = study::read_csv(dir + "/runs.csv");
+    const common::CsvTable old = common::read_csv(dir + "/runs.csv");
     for (std::size_t k = 0; k < old.rows.size(); ++k) {
       runs += old.cell(k, "simulations") + "," + old.cell(k, "wall_s") + "," + old.cell(k, "commit") + "\n";
       sims_total += static_cast<int>(old.number(k, "simulations"));
@@ -245,7 +245,7 @@ void write_result_tables(const Evaluator& ev, const CalibrationResult& r, const 
     }
   }
   runs += std::to_string(r.simulations) + "," + g(r.wall_s) + "," + dem::ringshear::git_commit() + "\n";
-  dem::write_file_atomic(dir + "/runs.csv", runs);
+  common::write_file_atomic(dir + "/runs.csv", runs);
   std::string res = "key,value\nJ_start," + g(r.J_start) + "\nJ_best," + g(r.J_best) + "\nbest_eval," +
                     std::to_string(r.best_index) + "\ntermination," + r.termination +
                     "\noptimiser_evaluations," + std::to_string(r.optimiser_evaluations) + "\nrestarts," +
@@ -259,10 +259,10 @@ void write_result_tables(const Evaluator& ev, const CalibrationResult& r, const 
     return o;
   };
   res += "start_cases," + join(r.start_cases) + "\nbest_cases," + join(r.best_cases) + "\n";
-  dem::write_file_atomic(dir + "/result.csv", res);
+  common::write_file_atomic(dir + "/result.csv", res);
   std::string w;
   for (const auto& x : r.warnings) w += x + "\n";
-  dem::write_file_atomic(dir + "/warnings.txt", w);
+  common::write_file_atomic(dir + "/warnings.txt", w);
 }
 
 }  // namespace calib

@@ -17,25 +17,16 @@
 #include "calibration/calibrate.hpp"
 #include "calibration/make_targets.hpp"
 #include "calibration/report.hpp"
-#include "dem/checkpoint.hpp"
+#include "dem/common/csv.hpp"
+#include "dem/common/files.hpp"
+#include "dem/common/toml_input.hpp"
 #include "dem/ringshear/provenance.hpp"
-#include "dem/scene/toml_input.hpp"
-#include "study/csv_table.hpp"
 
 #ifdef RINGSHEAR_HAVE_MPI
 #include <mpi.h>
 #endif
 
-namespace {
-
-std::string csv_cell(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string o = "\"";
-  for (char ch : s) o += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-  return o + "\"";
-}
-
-}  // namespace
+using common::csv_cell;
 
 int main(int argc, char** argv) {
   CLI::App app{"calibrate: fit ring-shear contact parameters to target strengths (NLopt)"};
@@ -110,14 +101,14 @@ int main(int argc, char** argv) {
       const std::string text = calib::make_targets(mt);
       if (auto parent = std::filesystem::path(mt_out).parent_path(); !parent.empty())
         std::filesystem::create_directories(parent);
-      dem::write_file_atomic(mt_out, text);
+      common::write_file_atomic(mt_out, text);
       const auto check = calib::read_targets(mt_out);  // what we wrote must read back
       std::printf("targets: %s (%zu rows)\n", mt_out.c_str(), check.targets.size());
       return 0;
     }
 
     if (*rep) {
-      const auto meta = study::read_key_values(rep_dir + "/calibration.csv");
+      const auto meta = common::read_key_values(rep_dir + "/calibration.csv");
       std::filesystem::create_directories(s.report_dir);
       const std::string report = s.report_dir + "/calibration-" + meta.get("name") + ".md";
       std::string warnings;
@@ -220,7 +211,7 @@ int main(int argc, char** argv) {
           std::to_string(fs.morris_levels) + "\npacking," + fs.packing + "\n";
       for (const auto& o : fs.set) meta += "set," + csv_cell(o.key + "=" + o.value) + "\n";
       for (const auto& n : ev.notes()) meta += "note," + csv_cell(n) + "\n";
-      dem::write_file_atomic(fs.out_dir + "/calibration.csv", meta);
+      common::write_file_atomic(fs.out_dir + "/calibration.csv", meta);
     }
     const calib::CalibrationResult r = calib::run_calibration(ev);
     if (rank == 0) {
@@ -243,7 +234,7 @@ int main(int argc, char** argv) {
     if (mpi) MPI_Finalize();
 #endif
     return 0;
-  } catch (const dem::input::InputError& e) {
+  } catch (const common::InputError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {

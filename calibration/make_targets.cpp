@@ -6,17 +6,17 @@
 #include <stdexcept>
 
 #include "calibration/targets.hpp"
+#include "dem/common/csv.hpp"
 #include "dem/ringshear/config_toml.hpp"
 #include "dem/ringshear/provenance.hpp"
-#include "study/csv_table.hpp"
 
 namespace calib {
 
 namespace fs = std::filesystem;
 
 std::string make_targets(const MakeTargetsOptions& o) {
-  const study::CsvTable sum = study::read_csv(o.study_dir + "/summary.csv");
-  const study::KeyValues meta = study::read_key_values(o.study_dir + "/study.csv");
+  const common::CsvTable sum = common::read_csv(o.study_dir + "/summary.csv");
+  const common::KeyValues meta = common::read_key_values(o.study_dir + "/study.csv");
   for (const auto& m : o.metrics)
     if (canonical_metric(m).empty()) throw std::runtime_error("unknown metric '" + m + "'");
   std::string out = "# Targets made by this project's own simulations, not measurements: " + o.command +

@@ -7,16 +7,16 @@
 #include <map>
 #include <set>
 
-#include "dem/checkpoint.hpp"
+#include "dem/common/csv.hpp"
+#include "dem/common/files.hpp"
+#include "dem/common/toml_input.hpp"
 #include "dem/ringshear/config_toml.hpp"
-#include "dem/scene/toml_input.hpp"
-#include "study/csv_table.hpp"
 
 namespace calib {
 
 namespace fs = std::filesystem;
 namespace rs = dem::ringshear;
-using dem::input::InputError;
+using common::InputError;
 
 namespace {
 
@@ -268,7 +268,7 @@ std::vector<Evaluation> Evaluator::run_batch(const std::vector<std::pair<std::ve
     const std::string d = cases_dir() + "/" + sc.id;
     std::string status, reason;
     try {
-      const auto kv = study::read_key_values(d + "/status.csv");
+      const auto kv = common::read_key_values(d + "/status.csv");
       status = kv.get("status");
       reason = kv.get("reason");
     } catch (const std::exception&) {
@@ -278,7 +278,7 @@ std::vector<Evaluation> Evaluator::run_batch(const std::vector<std::pair<std::ve
       failures[sc.id] = status + (reason.empty() ? "" : ": " + reason);
       continue;
     }
-    const study::CsvTable m = study::read_csv(d + "/metrics.csv");
+    const common::CsvTable m = common::read_csv(d + "/metrics.csv");
     for (const auto& h : m.header) metrics[sc.id][h] = m.number(0, h);
   }
   int left = ran;  // the cases run are attributed to the first evaluations that needed them
@@ -344,7 +344,7 @@ void Evaluator::write_csv() const {
     o += "\n";
   }
   fs::create_directories(run_.out_root);
-  dem::write_file_atomic(run_.out_root + "/evaluations.csv", o);
+  common::write_file_atomic(run_.out_root + "/evaluations.csv", o);
 }
 
 }  // namespace calib

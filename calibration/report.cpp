@@ -13,7 +13,8 @@
 #include <stdexcept>
 
 #include "calibration/report_sections.hpp"
-#include "dem/checkpoint.hpp"
+#include "dem/common/files.hpp"
+#include "dem/common/strings.hpp"
 #include "dem/ringshear/provenance.hpp"
 #include "study/report_sections.hpp"
 
@@ -48,22 +49,6 @@ std::string code(const std::string& s) {
   return s.empty() ? "—" : "`" + s + "`";
 }
 
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  if (s.empty()) return out;
-  std::string cur;
-  for (char ch : s) {
-    if (ch == sep) {
-      out.push_back(cur);
-      cur.clear();
-    } else {
-      cur += ch;
-    }
-  }
-  out.push_back(cur);
-  return out;
-}
-
 std::string case_label(const std::string& case_id) {
   const auto dash = case_id.rfind('-');
   return dash == std::string::npos ? case_id : case_id.substr(0, dash);
@@ -95,12 +80,12 @@ std::string required(const std::string& dir, const std::string& file) {
 }
 
 // An optional table: empty when absent; a warning when present but unreadable.
-bool optional_table(const std::string& dir, const std::string& file, study::CsvTable& t,
+bool optional_table(const std::string& dir, const std::string& file, common::CsvTable& t,
                     std::vector<std::string>& warnings) {
   const std::string path = (fs::path(dir) / file).string();
   if (!fs::is_regular_file(path)) return false;
   try {
-    t = study::read_csv(path);
+    t = common::read_csv(path);
     return !t.header.empty();
   } catch (const std::exception& e) {
     warnings.push_back(file + " could not be read: " + e.what());
@@ -113,9 +98,9 @@ bool optional_table(const std::string& dir, const std::string& file, study::CsvT
 CalibData load_calibration(const std::string& dir, std::vector<std::string>& warnings) {
   CalibData d;
   d.dir = dir;
-  d.meta = study::read_key_values(required(dir, "calibration.csv"));
-  d.evals = study::read_csv(required(dir, "evaluations.csv"));
-  d.result = study::read_key_values(required(dir, "result.csv"));
+  d.meta = common::read_key_values(required(dir, "calibration.csv"));
+  d.evals = common::read_csv(required(dir, "evaluations.csv"));
+  d.result = common::read_key_values(required(dir, "result.csv"));
   d.name = d.meta.get("name", fs::path(dir).filename().string());
 
   const auto& h = d.evals.header;
@@ -127,7 +112,7 @@ CalibData load_calibration(const std::string& dir, std::vector<std::string>& war
   if (wc >= 0)
     for (std::size_t k = static_cast<std::size_t>(wc) + 1; k < h.size(); ++k) d.outputs.push_back(h[k]);
 
-  study::CsvTable p;
+  common::CsvTable p;
   d.have_params = optional_table(dir, "parameters.csv", p, warnings) && p.has("key");
   if (d.have_params) {
     for (std::size_t r = 0; r < p.rows.size(); ++r)
@@ -143,7 +128,7 @@ CalibData load_calibration(const std::string& dir, std::vector<std::string>& war
     for (const auto& e : fs::directory_iterator(fs::path(dir) / "cases")) {
       const fs::path st = e.path() / "status.csv";
       if (!fs::exists(st)) continue;
-      const study::KeyValues kv = study::read_key_values(st.string());
+      const common::KeyValues kv = common::read_key_values(st.string());
       if (kv.get("status") != "complete") continue;
       ++d.cases_complete;
       const double shear = kv.number("shear_wall_s");
@@ -169,7 +154,7 @@ CalibData load_calibration(const std::string& dir, std::vector<std::string>& war
   const fs::path wf = fs::path(dir) / "warnings.txt";
   if (fs::is_regular_file(wf)) {
     d.have_warnings_file = true;
-    std::istringstream in(study::read_text(wf.string()));
+    std::istringstream in(common::read_text(wf.string()));
     std::string line;
     while (std::getline(in, line)) {
       if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -342,7 +327,7 @@ TargetsFile read_targets_file(const std::string& path) {
   TargetsFile t;
   if (path.empty() || !fs::is_regular_file(path)) return t;
   try {
-    std::istringstream in(study::read_text(path));
+    std::istringstream in(common::read_text(path));
     std::string line, body;
     while (std::getline(in, line)) {
       const auto first = line.find_first_not_of(" \t");
@@ -355,7 +340,7 @@ TargetsFile read_targets_file(const std::string& path) {
         body += line + "\n";
       }
     }
-    const auto recs = study::parse_csv(body);
+    const auto recs = common::parse_csv(body);
     if (!recs.empty()) {
       const auto& h = recs[0];
       const auto it = std::find(h.begin(), h.end(), "source");
@@ -418,12 +403,12 @@ std::string section_provenance(const CalibData& d) {
   // the cases drawn in section 5: their own provenance
   std::string rows;
   for (const char* role : {"start", "best"})
-    for (const auto& id : split(d.result.get(std::string(role) + "_cases"), ';')) {
+    for (const auto& id : common::split(d.result.get(std::string(role) + "_cases"), ';')) {
       const fs::path st = fs::path(d.dir) / "cases" / id / "status.csv";
-      study::KeyValues kv;
+      common::KeyValues kv;
       if (fs::is_regular_file(st)) {
         try {
-          kv = study::read_key_values(st.string());
+          kv = common::read_key_values(st.string());
         } catch (const std::exception&) {
         }
       }
@@ -456,8 +441,7 @@ void write_calibration_report(const std::string& calib_dir, const std::string& r
   const study::PlotSettings settings = study::detect_gnuplot(false);
   const std::string fig_dir = (parent / stem).string();
   const study::Plotter plotter(settings, fig_dir, stem);
-  const ScriptPlotter scripts(settings, fig_dir, stem);
-  const Context ctx{d, plotter, scripts, warn};
+  const Context ctx{d, plotter, warn};
   std::string md = section_summary(d);
   md += section_objective(ctx);
   md += section_parameters(d);
@@ -468,7 +452,7 @@ void write_calibration_report(const std::string& calib_dir, const std::string& r
   md += section_morris(ctx);
   const std::string tail = section_tolerances(d) + section_provenance(d);
   md += section_warnings(d, warn) + tail;
-  dem::write_file_atomic(report_path, md);
+  common::write_file_atomic(report_path, md);
   if (warnings)
     for (const auto& w : warn) *warnings += w + "\n";
 }

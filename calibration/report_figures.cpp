@@ -1,6 +1,6 @@
-// The figures of the calibration report: the gnuplot runner for whole scripts (log-scale objective, bar
-// charts), section 2 (objective and parameters against the evaluation) and section 5 (q-gamma curves of
-// the fitted cases at the start and at the best point).
+// The figures of the calibration report: whole gnuplot scripts (log-scale objective, bar charts, drawn
+// by study::Plotter::render_script), section 2 (objective and parameters against the evaluation) and
+// section 5 (q-gamma curves of the fitted cases at the start and at the best point).
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
@@ -12,7 +12,9 @@
 #include <map>
 
 #include "calibration/report_sections.hpp"
-#include "dem/checkpoint.hpp"
+#include "dem/common/files.hpp"
+#include "dem/common/gnuplot.hpp"
+#include "dem/common/strings.hpp"
 #include "study/report_sections.hpp"
 
 namespace calib::report_detail {
@@ -32,30 +34,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // ---- gnuplot scripts -------------------------------------------------------------------------------
 
-ScriptPlotter::ScriptPlotter(study::PlotSettings settings, std::string fig_dir, std::string rel_dir)
-    : settings_(std::move(settings)), fig_dir_(std::move(fig_dir)), rel_dir_(std::move(rel_dir)) {}
-
-bool ScriptPlotter::run(const std::string& file, const std::function<std::string(const std::string&)>& script,
-                        std::string& error) const {
-  return study::run_gnuplot(settings_.gnuplot, (fs::path(fig_dir_) / file).string(), script, error);
-}
-
-std::string ScriptPlotter::render(const std::string& file,
-                                  const std::function<std::string(const std::string&)>& script,
-                                  const std::string& caption, std::vector<std::string>& warnings) const {
-  std::string error = settings_.disabled_reason;
-  if (!settings_.gnuplot.empty()) {
-    try {
-      if (run(file, script, error))
-        return fmt::format("![{}]({}/{})\n\n*{}*\n", caption, rel_dir_, file, caption);
-    } catch (const std::exception& e) {
-      error = e.what();
-    }
-  }
-  warnings.push_back("figure " + file + " not drawn: " + error);
-  return fmt::format("> **Warning: figure `{}` not drawn** ({}). {}\n", file, error, caption);
-}
-
 std::string log_y_script(const Figure& f, const std::string& svg_path) {
   std::string s = study::gnuplot_script(f, svg_path);
   const auto at = s.find("set multiplot");
@@ -63,7 +41,7 @@ std::string log_y_script(const Figure& f, const std::string& svg_path) {
 }
 
 std::string bar_script(const BarChart& b, const std::string& svg_path) {
-  using study::gnuplot_quote;
+  using common::gnuplot_quote;
   std::string o =
       "set encoding utf8\nset terminal svg size 800,500 dynamic noenhanced font 'Helvetica,11' "
       "background rgb 'white'\nset output " +
@@ -168,7 +146,7 @@ std::string section_objective(const Context& c) {
         "Objective J (sum of squared normalised residuals) of the {} optimiser evaluations{}, "
         "with the best so far",
         J.x.size(), failed ? fmt::format(" ({} failed, not drawn)", failed) : "");
-    o += (log ? c.scripts.render(
+    o += (log ? c.plotter.render_script(
                     f.file, [&](const std::string& svg) { return log_y_script(f, svg); }, caption, c.warnings)
               : c.plotter.render(f, caption, c.warnings)) +
          "\n";
@@ -262,7 +240,7 @@ namespace {
 
 struct CaseSeries {
   std::string id;
-  study::CsvTable ts;
+  common::CsvTable ts;
   double residual_window = kNaN;  // config.toml [output] residual_strain_window
   bool found = false;
 };
@@ -278,7 +256,7 @@ CaseSeries load_case(const CalibData& d, const std::string& id, std::vector<std:
     return s;
   }
   try {
-    s.ts = study::read_csv(ts.string());
+    s.ts = common::read_csv(ts.string());
     s.found = s.ts.has("shear_strain") && s.ts.has("q_kPa");
     if (!s.found) warnings.push_back("case " + id + ": timeseries.csv has no shear_strain or q_kPa column");
   } catch (const std::exception& e) {
@@ -329,8 +307,8 @@ std::vector<CasePoint> case_points(const CalibData& d) {
     return out.back();
   };
   for (const auto& o : d.outputs) find(o.substr(0, o.rfind(':')));
-  for (const auto& id : split(d.result.get("start_cases"), ';')) find(case_label(id)).start_id = id;
-  for (const auto& id : split(d.result.get("best_cases"), ';')) find(case_label(id)).best_id = id;
+  for (const auto& id : common::split(d.result.get("start_cases"), ';')) find(case_label(id)).start_id = id;
+  for (const auto& id : common::split(d.result.get("best_cases"), ';')) find(case_label(id)).best_id = id;
   return out;
 }
 

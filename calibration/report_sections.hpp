@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "study/csv_table.hpp"
+#include "dem/common/csv.hpp"
 #include "study/plots.hpp"
 
 namespace calib::report_detail {
@@ -23,14 +23,14 @@ struct Param {
 // A calibration directory (see calibrate.hpp and objective.hpp for the writers).
 struct CalibData {
   std::string dir, name;
-  study::KeyValues meta;               // calibration.csv (repeated keys `set` and `note`)
-  study::KeyValues result;             // result.csv
-  study::CsvTable evals;               // evaluations.csv
+  common::KeyValues meta;              // calibration.csv (repeated keys `set` and `note`)
+  common::KeyValues result;            // result.csv
+  common::CsvTable evals;              // evaluations.csv
   std::vector<std::string> free_keys;  // evaluations.csv columns between seed_offset and J
   std::vector<std::string> outputs;    // evaluations.csv columns after wall_s: "LABEL:metric"
   std::vector<Param> params;           // parameters.csv, else the free keys without bounds
   bool have_params = false;
-  study::CsvTable fit, sens, corr, morris;  // empty when the file is absent
+  common::CsvTable fit, sens, corr, morris;  // empty when the file is absent
   bool have_fit = false, have_sens = false, have_corr = false, have_morris = false;
   bool have_warnings_file = false;
   std::vector<std::string> calib_warnings;  // warnings.txt, one per non-empty line
@@ -49,22 +49,6 @@ struct CalibData {
 // missing or unreadable; other problems become lines in `warnings`.
 CalibData load_calibration(const std::string& dir, std::vector<std::string>& warnings);
 
-// Runs a whole gnuplot script (for figures the study Plotter cannot express), with the same atomic
-// write and the same warning text as study::Plotter.
-class ScriptPlotter {
- public:
-  ScriptPlotter(study::PlotSettings settings, std::string fig_dir, std::string rel_dir);
-  // script(svg): the gnuplot script writing to `svg`.
-  std::string render(const std::string& file, const std::function<std::string(const std::string&)>& script,
-                     const std::string& caption, std::vector<std::string>& warnings) const;
-
- private:
-  bool run(const std::string& file, const std::function<std::string(const std::string&)>& script,
-           std::string& error) const;
-  study::PlotSettings settings_;
-  std::string fig_dir_, rel_dir_;
-};
-
 struct BarChart {
   std::string file, title, xlabel, ylabel;
   std::vector<std::string> categories;      // groups along x
@@ -78,7 +62,6 @@ std::string log_y_script(const study::Figure& f, const std::string& svg_path);
 struct Context {
   const CalibData& data;
   const study::Plotter& plotter;
-  const ScriptPlotter& scripts;
   std::vector<std::string>& warnings;
 };
 
@@ -95,9 +78,8 @@ std::string section_tolerances(const CalibData& d);                             
 std::string section_provenance(const CalibData& d);                                                 // 11
 
 // Helpers.
-std::string num(double v, int digits = 4);  // "—" for NaN
-std::string code(const std::string& s);     // `s`, or "—" when empty
-std::vector<std::string> split(const std::string& s, char sep);
+std::string num(double v, int digits = 4);           // "—" for NaN
+std::string code(const std::string& s);              // `s`, or "—" when empty
 std::string case_label(const std::string& case_id);  // "HR-200-RF-2c0a87a0a8" -> "HR-200-RF"
 
 }  // namespace calib::report_detail

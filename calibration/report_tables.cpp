@@ -22,7 +22,7 @@ std::string rel_error(double se, double best) {
 }
 
 // Values in order of first appearance.
-std::vector<std::string> distinct(const study::CsvTable& t, const std::string& col) {
+std::vector<std::string> distinct(const common::CsvTable& t, const std::string& col) {
   std::vector<std::string> v;
   for (std::size_t r = 0; r < t.rows.size(); ++r)
     if (std::find(v.begin(), v.end(), t.cell(r, col)) == v.end()) v.push_back(t.cell(r, col));
@@ -141,7 +141,7 @@ std::string section_sensitivity(const Context& c) {
     for (const auto& out : outputs) v.push_back(std::abs(value(out, p, "normalised")));
     b.values.push_back(v);
   }
-  o += c.scripts.render(
+  o += c.plotter.render_script(
            b.file, [&](const std::string& svg) { return bar_script(b, svg); },
            "|Normalised sensitivity| of each target to each parameter at the best point", c.warnings) +
        "\n";
@@ -177,7 +177,7 @@ std::string section_correlation(const CalibData& d) {
   for (const auto& r : d.corr.rows) {
     std::vector<std::string> cells{r.empty() ? "" : r[0]};
     for (std::size_t k = 1; k < d.corr.header.size(); ++k)
-      cells.push_back(num(k < r.size() ? study::parse_number(r[k]) : std::nan(""), 3));
+      cells.push_back(num(k < r.size() ? common::parse_number(r[k]) : std::nan(""), 3));
     o += md_row(cells);
   }
   return o + "\n";
@@ -230,7 +230,7 @@ std::string section_morris(const Context& c) {
     }
     b.values.push_back(v);
   }
-  o += c.scripts.render(
+  o += c.plotter.render_script(
            b.file, [&](const std::string& svg) { return bar_script(b, svg); },
            "Morris screening: mean absolute elementary effect of each output per parameter, relative to the "
            "largest of that output",

@@ -5,12 +5,12 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "dem/scene/toml_input.hpp"
+#include "dem/common/toml_input.hpp"
 
 namespace calib {
 
 namespace fs = std::filesystem;
-using dem::input::InputError;
+using common::InputError;
 
 std::string FreeParam::name() const {
   if (key == "contact.ball_ball.mu") return "mu";
@@ -71,8 +71,8 @@ std::vector<FreeParam> default_free() {
 }
 
 void read_settings_file(const std::string& path, Settings& s) {
-  const toml::table root = dem::input::parse_file(path);
-  dem::input::TableReader top(root, path, "");
+  const toml::table root = common::parse_file(path);
+  common::TableReader top(root, path, "");
   auto cal = top.table("calibration");
   if (!cal) throw InputError(path, 0, "calibration", "missing [calibration] table");
   const fs::path dir = fs::path(path).parent_path();
@@ -150,7 +150,7 @@ void finish_settings(Settings& s) {
   for (std::size_t i = 0; i < s.free.size(); ++i) {
     const FreeParam& f = s.free[i];
     if (std::find(keys.begin(), keys.end(), f.key) == keys.end()) {
-      const std::string hint = dem::input::closest_key(f.key, keys);
+      const std::string hint = common::closest_key(f.key, keys);
       throw InputError(
           f.origin, f.line, f.key,
           "not a config key" + (hint.empty() ? std::string() : "; did you mean '" + hint + "'?"));

@@ -40,7 +40,7 @@ struct FreeParam {
   bool is_rolling() const;   // a mu_r key: does not apply to SP specimens
 };
 
-// "key=lo:hi" or "key=lo:hi:start". Throws dem::input::InputError.
+// "key=lo:hi" or "key=lo:hi:start". Throws common::InputError.
 FreeParam parse_free(const std::string& arg, const std::string& origin = "command line --free", int line = 0);
 
 struct Settings {

@@ -7,22 +7,17 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "dem/common/toml_input.hpp"
 #include "dem/ringshear/metrics.hpp"
-#include "dem/scene/toml_input.hpp"
+#include "dem/ringshear/paper_label.hpp"
 
 namespace calib {
 
-using dem::input::InputError;
+using common::InputError;
 
 namespace {
 
 const std::vector<std::pair<std::string, std::string>> kAliases{{"gamma_at_peak", "gamma_at_peak_q"}};
-
-std::string num_text(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", v);
-  return b;
-}
 
 // A number cell; NaN when empty. Throws on text that is not a number.
 double number_cell(const std::string& file, int line, const std::string& column, const std::string& s,
@@ -41,15 +36,7 @@ double number_cell(const std::string& file, int line, const std::string& column,
 }  // namespace
 
 std::string TargetCase::label() const {
-  std::string rate;
-  if (std::abs(shear_rate_deg_per_s - 5.28) < 1e-9) {
-    rate = "LR";
-  } else if (std::abs(shear_rate_deg_per_s - 52.8) < 1e-9) {
-    rate = "HR";
-  } else {
-    rate = "R" + num_text(shear_rate_deg_per_s);
-  }
-  return rate + "-" + num_text(normal_stress_kPa) + "-" + specimen;
+  return dem::ringshear::paper_label(shear_rate_deg_per_s, normal_stress_kPa, false) + "-" + specimen;
 }
 
 std::vector<TargetCase> TargetSet::cases() const {
@@ -110,7 +97,7 @@ TargetSet read_targets(const std::string& path) {
       t.c.specimen = specimen;
       t.metric = canonical_metric(metric);
       if (t.metric.empty()) {
-        const std::string hint = dem::input::closest_key(metric, target_metric_names());
+        const std::string hint = common::closest_key(metric, target_metric_names());
         throw InputError(path, line, "metric",
                          "unknown metric '" + metric + "'" +
                              (hint.empty() ? std::string() : "; did you mean '" + hint + "'?"));

@@ -38,7 +38,7 @@ struct TargetSet {
   std::vector<TargetCase> cases() const;  // distinct cases, in order of first appearance
 };
 
-// Throws dem::input::InputError (file, line, column, reason) on a malformed file.
+// Throws common::InputError (file, line, column, reason) on a malformed file.
 TargetSet read_targets(const std::string& path);
 
 // Metric names a target may use (the case metrics plus aliases), and the canonical name of one ("" if

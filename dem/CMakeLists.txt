@@ -1,8 +1,11 @@
+# Below the engine: TOML input, atomic files, CSV, gnuplot, strings (library `common`).
+add_subdirectory(common)
+
+# The engine. Optimisation flags (-O3 -march=x86-64-v2) come from the release preset, not from here.
 add_library(dem STATIC
   particles.cpp contact_params.cpp walls.cpp world.cpp diagnostics.cpp averaging.cpp checkpoint.cpp servo.cpp vtk.cpp)
 target_include_directories(dem PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE ringshear_warnings)
-target_compile_options(dem PUBLIC $<$<CONFIG:Release>:-O3 -march=x86-64-v2>)
+target_link_libraries(dem PUBLIC common Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE ringshear_warnings)
 
 add_subdirectory(scene)
 add_subdirectory(tools)

@@ -1,7 +1,5 @@
 #include "dem/checkpoint.hpp"
 
-#include "dem/hash.hpp"
-
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -11,6 +9,9 @@
 #include <fstream>
 #include <sstream>
 #include <type_traits>
+
+#include "dem/common/files.hpp"
+#include "dem/hash.hpp"
 
 namespace dem {
 
@@ -201,33 +202,6 @@ void read_world(Reader& r, World& w) {
 
 }  // namespace
 
-void write_file_atomic(const std::string& path, const std::string& content) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw DemError("cannot write " + tmp + ": " + std::strerror(errno));
-  std::size_t done = 0;
-  while (done < content.size()) {
-    const ssize_t k = ::write(fd, content.data() + done, content.size() - done);
-    if (k < 0) {
-      if (errno == EINTR) continue;
-      const int e = errno;
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw DemError("cannot write " + tmp + ": " + std::strerror(e));
-    }
-    done += static_cast<std::size_t>(k);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    ::unlink(tmp.c_str());
-    throw DemError("cannot flush " + tmp + ": " + std::strerror(errno));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int e = errno;
-    ::unlink(tmp.c_str());
-    throw DemError("cannot rename " + tmp + " to " + path + ": " + std::strerror(e));
-  }
-}
-
 void save_checkpoint(const std::string& path, const World& w, const std::string& user) {
   Writer payload;
   write_world(payload, w);
@@ -238,7 +212,7 @@ void save_checkpoint(const std::string& path, const World& w, const std::string&
   file.pod(static_cast<std::uint64_t>(payload.out.size()));
   file.out.append(payload.out);
   file.pod(fnv1a(payload.out));
-  write_file_atomic(path, file.out);
+  common::write_file_atomic(path, file.out);
 }
 
 World load_checkpoint(const std::string& path, std::string* user) {

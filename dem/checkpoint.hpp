@@ -20,7 +20,4 @@ void save_checkpoint(const std::string& path, const World& w, const std::string&
 // Throws DemError on a missing file, wrong magic or version, truncation or checksum mismatch.
 World load_checkpoint(const std::string& path, std::string* user = nullptr);
 
-// Atomic write of a whole file (temp file + fsync + rename); used for every output of the project.
-void write_file_atomic(const std::string& path, const std::string& content);
-
 }  // namespace dem

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <utility>
 
 namespace dem {
@@ -68,6 +69,14 @@ double stable_timestep(double m_min, const ContactModel& m, double safety, int m
   const double lambda_trans = max_contacts * (2.0 / 3.0 * cn + 4.0 / 3.0 * cs) / m_min;
   const double lambda = std::max(lambda_rot, lambda_trans);
   return lambda > 0.0 ? std::min(dt_spring, 2.0 / lambda) : dt_spring;
+}
+
+std::string timestep_limit_error(double dt, double m_min, const ContactModel& m) {
+  const double limit = stable_timestep(m_min, m, 0.5);
+  if (!(dt > limit)) return "";
+  char msg[160];
+  std::snprintf(msg, sizeof msg, "timestep %.4g s is above the stability limit %.4g s", dt, limit);
+  return msg;
 }
 
 std::string_view to_string(DashpotMode m) {

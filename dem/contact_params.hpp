@@ -62,6 +62,11 @@ LinearParams from_deformability(double emod, double kratio, double r1, double r2
 // 3 mm ball. Exceeding N co-rotating contacts per ball is what makes a dashpot-heavy packing blow up.
 double stable_timestep(double m_min, const ContactModel& m, double safety = 0.2, int max_contacts = 10);
 
+// An explicit timestep's check against the largest one accepted: a quarter of the undamped single-contact
+// limit 2 sqrt(m/k), or the dashpot limit (stable_timestep with safety 0.5). "" when dt is within it,
+// else "timestep <dt> s is above the stability limit <limit> s".
+std::string timestep_limit_error(double dt, double m_min, const ContactModel& m);
+
 std::string_view to_string(DashpotMode m);
 std::string_view to_string(RollingModel m);
 DashpotMode dashpot_mode_from_string(std::string_view s);  // "full", "no_tension", "slip", "no_tension_slip"

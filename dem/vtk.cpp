@@ -4,7 +4,7 @@
 #include <sstream>
 #include <vector>
 
-#include "dem/checkpoint.hpp"
+#include "dem/common/files.hpp"
 
 namespace dem {
 
@@ -33,7 +33,7 @@ void write_particles_vtp(const std::string& path, const World& w) {
   o << "</DataArray><DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
   for (Index i = 0; i < P.size(); ++i) o << i + 1 << "\n";
   o << "</DataArray></Verts>\n</Piece></PolyData></VTKFile>\n";
-  write_file_atomic(path, o.str());
+  common::write_file_atomic(path, o.str());
 }
 
 namespace {
@@ -113,7 +113,7 @@ void write_walls_vtp(const std::string& path, const World& w, double extent) {
   o << "</DataArray><DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
   for (const auto& p : m.polys) o << (off += static_cast<long>(p.size())) << "\n";
   o << "</DataArray></Polys>\n</Piece></PolyData></VTKFile>\n";
-  write_file_atomic(path, o.str());
+  common::write_file_atomic(path, o.str());
 }
 
 }  // namespace dem

@@ -3,7 +3,7 @@
 # that already has them it only checks. Needs root (or sudo) on a fresh machine.
 set -euo pipefail
 packages=(build-essential cmake git libeigen3-dev libnlopt-cxx-dev libfccp-dev catch2 libtomlplusplus-dev
-          libcli11-dev libspdlog-dev libfmt-dev gnuplot-nox libopenmpi-dev openmpi-bin clang-format)
+          libcli11-dev libfmt-dev gnuplot-nox libopenmpi-dev openmpi-bin clang-format)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -3,10 +3,10 @@ set_target_properties(study_cli PROPERTIES OUTPUT_NAME study)
 target_link_libraries(study_cli PRIVATE ringshear CLI11::CLI11 ringshear_warnings)
 
 # The study report (Markdown + gnuplot SVG figures) from a study directory.
-add_library(study_lib STATIC csv_table.cpp report_data.cpp trends.cpp plots.cpp report_figures.cpp
+add_library(study_lib STATIC report_data.cpp trends.cpp plots.cpp report_figures.cpp
                              report_tables.cpp report.cpp)
 target_include_directories(study_lib PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(study_lib PUBLIC dem ringshear fmt::fmt PRIVATE tomlplusplus::tomlplusplus ringshear_warnings)
+target_link_libraries(study_lib PUBLIC common dem ringshear fmt::fmt PRIVATE tomlplusplus::tomlplusplus ringshear_warnings)
 
 # Sweep plans and the case runner (threads; MPI when found at configure time).
 find_package(MPI COMPONENTS CXX)

@@ -13,7 +13,7 @@
 #include <set>
 #include <thread>
 
-#include "dem/checkpoint.hpp"
+#include "dem/common/files.hpp"
 #include "dem/ringshear/config_toml.hpp"
 #include "dem/ringshear/run_case.hpp"
 #include "dem/ringshear/specimen.hpp"
@@ -146,7 +146,7 @@ StudyOutcome run_study_mpi(const Plan& plan, const RunOptions& opt) {
     if (msg[0] == kCase) {
       (msg[2] ? out.complete : out.failed) += 1;
       if (opt.log) opt.log("case " + plan.cases[msg[1]].id + ": " + (msg[2] ? "complete" : "failed"));
-      dem::write_file_atomic(out.summary_csv, build_summary(plan, study_dir));
+      common::write_file_atomic(out.summary_csv, build_summary(plan, study_dir));
     }
     dispatch(st.MPI_SOURCE);
     // waiting workers get another chance once a stage may have finished (each at most once per message:
@@ -157,7 +157,7 @@ StudyOutcome run_study_mpi(const Plan& plan, const RunOptions& opt) {
       dispatch(w);
     }
   }
-  dem::write_file_atomic(out.summary_csv, build_summary(plan, study_dir));
+  common::write_file_atomic(out.summary_csv, build_summary(plan, study_dir));
   out.complete += out.cached;
   MPI_Barrier(MPI_COMM_WORLD);
   return out;

@@ -1,43 +1,24 @@
 #include "study/plots.hpp"
 
-#include <fcntl.h>
 #include <fmt/format.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <functional>
-#include <sstream>
 
-#include "dem/checkpoint.hpp"
-
-extern char** environ;
+#include "dem/common/gnuplot.hpp"
 
 namespace study {
 
 namespace fs = std::filesystem;
+using common::find_on_path;
+using common::gnuplot_quote;
 
 std::string palette(std::size_t i) {
   static const char* p[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
                             "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
   return p[i % (sizeof(p) / sizeof(p[0]))];
-}
-
-std::string find_on_path(const std::string& name) {
-  const char* path = std::getenv("PATH");
-  if (!path) return "";
-  std::stringstream ss(path);
-  std::string dir;
-  while (std::getline(ss, dir, ':')) {
-    if (dir.empty()) dir = ".";
-    const std::string candidate = dir + "/" + name;
-    if (::access(candidate.c_str(), X_OK) == 0 && !fs::is_directory(candidate)) return candidate;
-  }
-  return "";
 }
 
 PlotSettings detect_gnuplot(bool force_off) {
@@ -52,12 +33,6 @@ PlotSettings detect_gnuplot(bool force_off) {
     if (s.gnuplot.empty()) s.disabled_reason = "gnuplot not found on PATH (Debian package gnuplot-nox)";
   }
   return s;
-}
-
-std::string gnuplot_quote(const std::string& s) {
-  std::string o = "'";
-  for (char c : s) o += c == '\'' ? std::string("''") : std::string(1, c);
-  return o + "'";
 }
 
 namespace {
@@ -114,58 +89,26 @@ std::string gnuplot_script(const Figure& f, const std::string& svg_path) {
 Plotter::Plotter(PlotSettings settings, std::string fig_dir, std::string rel_dir)
     : settings_(std::move(settings)), fig_dir_(std::move(fig_dir)), rel_dir_(std::move(rel_dir)) {}
 
-bool run_gnuplot(const std::string& gnuplot, const std::string& svg,
-                 const std::function<std::string(const std::string&)>& script, std::string& error) {
-  fs::create_directories(fs::path(svg).parent_path());
-  const std::string tmp = svg + ".tmp", gp = svg + ".gp.tmp", log = svg + ".log.tmp";
-  dem::write_file_atomic(gp, script(tmp));
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
-  std::string exe = gnuplot;
-  std::vector<char*> argv{exe.data(), const_cast<char*>(gp.c_str()), nullptr};
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  int status = 0;
-  const bool ran = rc == 0 && waitpid(pid, &status, 0) == pid;
-  std::error_code ec;
-  const bool ok = ran && WIFEXITED(status) && WEXITSTATUS(status) == 0 && fs::file_size(tmp, ec) > 0 && !ec;
-  if (ok) {
-    fs::rename(tmp, svg);
-  } else {
-    std::ifstream in(log);
-    std::string first;
-    std::getline(in, first);
-    error = !ran ? "could not start " + exe
-                 : fmt::format("gnuplot failed (exit {}){}", WIFEXITED(status) ? WEXITSTATUS(status) : -1,
-                               first.empty() ? "" : ": " + first);
-  }
-  fs::remove(tmp, ec);
-  fs::remove(gp, ec);
-  fs::remove(log, ec);
-  return ok;
-}
-
-bool Plotter::run(const Figure& f, std::string& error) const {
-  return run_gnuplot(
-      settings_.gnuplot, (fs::path(fig_dir_) / f.file).string(),
-      [&](const std::string& tmp) { return gnuplot_script(f, tmp); }, error);
-}
-
 std::string Plotter::render(const Figure& f, const std::string& caption,
                             std::vector<std::string>& warnings) const {
+  return render_script(
+      f.file, [&](const std::string& svg) { return gnuplot_script(f, svg); }, caption, warnings);
+}
+
+std::string Plotter::render_script(const std::string& file,
+                                   const std::function<std::string(const std::string&)>& script,
+                                   const std::string& caption, std::vector<std::string>& warnings) const {
   std::string error = settings_.disabled_reason;
   if (enabled()) {
     try {
-      if (run(f, error)) return fmt::format("![{}]({}/{})\n\n*{}*\n", caption, rel_dir_, f.file, caption);
+      if (common::run_gnuplot(settings_.gnuplot, (fs::path(fig_dir_) / file).string(), script, error))
+        return fmt::format("![{}]({}/{})\n\n*{}*\n", caption, rel_dir_, file, caption);
     } catch (const std::exception& e) {
       error = e.what();
     }
   }
-  warnings.push_back("figure " + f.file + " not drawn: " + error);
-  return fmt::format("> **Warning: figure `{}` not drawn** ({}). {}\n", f.file, error, caption);
+  warnings.push_back("figure " + file + " not drawn: " + error);
+  return fmt::format("> **Warning: figure `{}` not drawn** ({}). {}\n", file, error, caption);
 }
 
 }  // namespace study

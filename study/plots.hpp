@@ -38,15 +38,8 @@ struct PlotSettings {
 };
 // gnuplot from PATH unless `force_off` or RINGSHEAR_NO_GNUPLOT is set to a non-empty value other than 0.
 PlotSettings detect_gnuplot(bool force_off);
-std::string find_on_path(const std::string& name);  // "" when not found
 
 std::string gnuplot_script(const Figure& f, const std::string& svg_path);
-
-// Runs gnuplot on script(tmp_svg) and renames tmp_svg to svg when gnuplot succeeded and wrote it, so
-// that a figure on disk is always complete; otherwise false with the reason in `error`.
-bool run_gnuplot(const std::string& gnuplot, const std::string& svg,
-                 const std::function<std::string(const std::string&)>& script, std::string& error);
-std::string gnuplot_quote(const std::string& s);  // '...' with '' for '
 
 class Plotter {
  public:
@@ -55,10 +48,13 @@ class Plotter {
   // Markdown for the figure: an image link when the SVG was written, else a warning line (also
   // appended to `warnings`).
   std::string render(const Figure& f, const std::string& caption, std::vector<std::string>& warnings) const;
+  // The same for a whole script (figures a Figure cannot express): script(svg) writes to `svg`.
+  std::string render_script(const std::string& file,
+                            const std::function<std::string(const std::string&)>& script,
+                            const std::string& caption, std::vector<std::string>& warnings) const;
   bool enabled() const { return !settings_.gnuplot.empty(); }
 
  private:
-  bool run(const Figure& f, std::string& error) const;
   PlotSettings settings_;
   std::string fig_dir_, rel_dir_;
 };

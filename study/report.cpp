@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <set>
 
-#include "dem/checkpoint.hpp"
+#include "dem/common/files.hpp"
 #include "dem/ringshear/provenance.hpp"
 #include "study/report_sections.hpp"
 
@@ -102,7 +102,7 @@ void write_study_report(const std::string& study_dir, const std::string& report_
   md += section_trends(s);
   md += section_provenance(s);
   md += section_warnings(warn);
-  dem::write_file_atomic(report_path, md);
+  common::write_file_atomic(report_path, md);
   if (warnings)
     for (const auto& w : warn) *warnings += w + "\n";
 }

@@ -8,29 +8,21 @@
 #include <filesystem>
 #include <limits>
 
+#include "dem/common/strings.hpp"
 #include "dem/ringshear/metrics.hpp"
+#include "dem/ringshear/paper_label.hpp"
 
 namespace study {
+
+using common::CsvTable;
+using common::parse_number;
+using common::read_csv;
+using common::read_key_values;
 
 namespace fs = std::filesystem;
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (char c : s) {
-    if (c == sep) {
-      if (!cur.empty()) out.push_back(cur);
-      cur.clear();
-    } else {
-      cur += c;
-    }
-  }
-  if (!cur.empty()) out.push_back(cur);
-  return out;
-}
 
 bool is_metric(const std::string& name) {
   const auto& m = dem::ringshear::metric_names();
@@ -100,7 +92,7 @@ void fill_factors(CaseData& c) {
   if (const auto it = c.summary.find("seed"); it != c.summary.end()) fill(c.seed, parse_number(it->second));
   for (const auto& [k, v] : c.axes)
     if (k == kRollingKey) c.rolling_model = v;
-  const auto tok = split(c.id, '-');
+  const auto tok = common::split_nonempty(c.id, '-');
   const bool id_rf = std::find(tok.begin(), tok.end(), "RF") != tok.end();
   if (!tok.empty()) {
     if (tok[0] == "LR") fill(c.rate_deg_s, 5.28);
@@ -147,9 +139,7 @@ CaseData blank_case(const std::string& id) {
 }  // namespace
 
 std::string CaseData::rate_label() const {
-  if (std::abs(rate_deg_s - 5.28) < 1e-6) return "LR";
-  if (std::abs(rate_deg_s - 52.8) < 1e-6) return "HR";
-  return "R" + fmt_num(rate_deg_s, 6);
+  return dem::ringshear::rate_label(rate_deg_s);
 }
 
 double CaseData::metric(const std::string& name) const {
@@ -185,7 +175,7 @@ StudyData load_study(const std::string& dir, std::vector<std::string>& warnings)
   std::string base = d.filename().string();
   if (base.empty()) base = d.parent_path().filename().string();
   s.name = s.info.get("name", base);
-  s.axes = split(s.info.get("axes"), ';');
+  s.axes = common::split_nonempty(s.info.get("axes"), ';');
   if (fs::exists(d / "summary.csv")) {
     const CsvTable t = read_csv((d / "summary.csv").string());
     if (s.axes.empty()) s.axes = axes_from_header(t);

@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "study/csv_table.hpp"
+#include "dem/common/csv.hpp"
 
 namespace study {
 
@@ -26,9 +26,9 @@ struct CaseData {
   std::vector<std::pair<std::string, std::string>> axes;  // study axis order, values as written
   std::map<std::string, double> metrics;                  // NaN-free: only metrics with a value
   std::map<std::string, std::string> summary;             // every summary.csv cell of this case
-  KeyValues status_kv;                                    // status.csv
-  CsvTable series;                                        // timeseries.csv (empty if absent)
-  CsvTable profile;                                       // profile.csv (empty if absent)
+  common::KeyValues status_kv;                            // status.csv
+  common::CsvTable series;                                // timeseries.csv (empty if absent)
+  common::CsvTable profile;                               // profile.csv (empty if absent)
   // From config.toml, else the axes, else the case id; NaN when unknown.
   double rate_deg_s = kUnknown, sigma_kPa = kUnknown, mu_r = kUnknown, residual_window = kUnknown,
          seed = kUnknown;
@@ -44,7 +44,7 @@ struct CaseData {
 
 struct StudyData {
   std::string dir, name;
-  KeyValues info;                             // study.csv
+  common::KeyValues info;                     // study.csv
   std::vector<std::string> axes;              // sweep axis keys
   std::vector<CaseData> cases;                // summary.csv order
   std::vector<double> stress_levels() const;  // sorted distinct sigma_n of the cases [kPa]
@@ -55,7 +55,7 @@ struct StudyData {
 StudyData load_study(const std::string& dir, std::vector<std::string>& warnings);
 
 // Linear interpolation of column y at x in column x (sorted ascending); NaN outside or absent.
-double value_at(const CsvTable& t, const std::string& xcol, const std::string& ycol, double x);
+double value_at(const common::CsvTable& t, const std::string& xcol, const std::string& ycol, double x);
 
 // Finite-value formatting for tables: "—" for NaN.
 std::string fmt_num(double v, int digits = 4);

@@ -9,6 +9,9 @@
 
 namespace study::detail {
 
+using common::CsvTable;
+using common::parse_number;
+
 namespace {
 
 bool at_stress(const CaseData& c, double kPa) {

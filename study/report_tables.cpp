@@ -10,6 +10,9 @@
 
 namespace study::detail {
 
+using common::CsvTable;
+using common::parse_number;
+
 std::string md_cell(const std::string& s) {
   std::string o;
   for (char ch : s) o += ch == '|' ? std::string("\\|") : ch == '\n' ? std::string(" ") : std::string(1, ch);

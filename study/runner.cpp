@@ -15,7 +15,9 @@
 #include <sstream>
 #include <thread>
 
-#include "dem/checkpoint.hpp"
+#include "dem/common/csv.hpp"
+#include "dem/common/files.hpp"
+#include "dem/common/strings.hpp"
 #include "dem/ringshear/config_toml.hpp"
 #include "dem/ringshear/metrics.hpp"
 #include "dem/ringshear/provenance.hpp"
@@ -67,18 +69,6 @@ bool is_done(const std::string& study_dir, const Case& c) {
   return kv["status"] == "complete" && kv["config_hash"] == c.config_hash;
 }
 
-std::string csv_cell(std::string s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string o = "\"";
-  for (char ch : s) o += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-  return o + "\"";
-}
-
-std::string plain(const std::string& v) {
-  if (v.size() >= 2 && v.front() == '"' && v.back() == '"') return v.substr(1, v.size() - 2);
-  return v;
-}
-
 void write_study_meta(const Plan& plan, const std::string& study_dir) {
   std::string axes;
   for (const auto& a : plan.axes) axes += (axes.empty() ? "" : ";") + a;
@@ -88,14 +78,15 @@ void write_study_meta(const Plan& plan, const std::string& study_dir) {
   // a rerun of the same study keeps the date and commit of the run that made it
   if (fs::exists(study_dir + "/study.csv")) {
     auto old = read_kv(study_dir + "/study.csv");
-    if (old["cases"] == std::to_string(plan.cases.size()) && old["sweep_file"] == csv_cell(plan.sweep_file))
+    if (old["cases"] == std::to_string(plan.cases.size()) &&
+        old["sweep_file"] == common::csv_cell(plan.sweep_file))
       return;
   }
-  const std::string meta = "key,value\nname," + plan.name + "\nsweep_file," + csv_cell(plan.sweep_file) +
-                           "\nbase_file," + csv_cell(plan.base_file) + "\ncommit," +
-                           dem::ringshear::git_commit() + "\ncreated," + when + "\ncases," +
-                           std::to_string(plan.cases.size()) + "\naxes," + axes + "\n";
-  dem::write_file_atomic(study_dir + "/study.csv", meta);
+  const std::string meta =
+      "key,value\nname," + plan.name + "\nsweep_file," + common::csv_cell(plan.sweep_file) + "\nbase_file," +
+      common::csv_cell(plan.base_file) + "\ncommit," + dem::ringshear::git_commit() + "\ncreated," + when +
+      "\ncases," + std::to_string(plan.cases.size()) + "\naxes," + axes + "\n";
+  common::write_file_atomic(study_dir + "/study.csv", meta);
 }
 
 // Runs f(i) for i in [0, n) on `jobs` threads, each with `threads` OpenMP threads.
@@ -136,12 +127,12 @@ std::string build_summary(const Plan& plan, const std::string& study_dir) {
     auto kv = read_kv(d + "/status.csv");
     std::string status = kv.count("status") ? kv["status"] : "pending";
     if (status == "complete" && kv["config_hash"] != c.config_hash) status = "stale";
-    o += csv_cell(c.id) + "," + status + "," + csv_cell(kv["reason"]);
+    o += common::csv_cell(c.id) + "," + status + "," + common::csv_cell(kv["reason"]);
     for (const auto& a : plan.axes) {
       std::string v;
       for (const auto& [k, x] : c.axis_values)
-        if (k == a) v = plain(x);
-      o += "," + csv_cell(v);
+        if (k == a) v = common::unquote(x);
+      o += "," + common::csv_cell(v);
     }
     std::map<std::string, std::string> mv;
     if (status == "complete" && fs::exists(d + "/metrics.csv")) {
@@ -191,7 +182,7 @@ StudyOutcome run_study(const Plan& plan, const RunOptions& opt) {
       todo.push_back(i);
     }
   }
-  dem::write_file_atomic(out.summary_csv, build_summary(plan, out.study_dir));
+  common::write_file_atomic(out.summary_csv, build_summary(plan, out.study_dir));
   if (todo.empty()) {
     out.complete = out.cached;
     log("all " + std::to_string(out.cases) + " cases cached; nothing to run");
@@ -295,14 +286,15 @@ StudyOutcome run_study(const Plan& plan, const RunOptions& opt) {
       r.reason = e.what();
       const std::string d = case_dir(out.study_dir, c);
       fs::create_directories(d);
-      dem::write_file_atomic(d + "/status.csv", "key,value\nstatus,failed\nreason," + csv_cell(r.reason) +
-                                                    "\nconfig_hash," + c.config_hash + "\n");
+      common::write_file_atomic(d + "/status.csv", "key,value\nstatus,failed\nreason," +
+                                                       common::csv_cell(r.reason) + "\nconfig_hash," +
+                                                       c.config_hash + "\n");
     }
     log("case " + tag + ": " + r.status + (r.reason.empty() ? "" : " (" + r.reason + ")"));
     show(i, 1.0);
     std::lock_guard<std::mutex> lock(mu);
     (r.status == "complete" ? out.complete : out.failed) += 1;
-    dem::write_file_atomic(out.summary_csv, build_summary(plan, out.study_dir));
+    common::write_file_atomic(out.summary_csv, build_summary(plan, out.study_dir));
   });
   out.complete += out.cached;
   return out;

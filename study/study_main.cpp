@@ -13,8 +13,8 @@
 #include <iostream>
 #include <mutex>
 
+#include "dem/common/toml_input.hpp"
 #include "dem/ringshear/config_toml.hpp"
-#include "dem/scene/toml_input.hpp"
 #include "study/report.hpp"
 #include "study/runner.hpp"
 #include "study/sweep.hpp"
@@ -136,7 +136,7 @@ int main(int argc, char** argv) {
     const bool is_sweep = plan.sweep_file != plan.base_file;
     if (is_sweep && !no_report) report(o.study_dir, report_dir);
     return o.failed > 0 ? 1 : 0;
-  } catch (const dem::input::InputError& e) {
+  } catch (const common::InputError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {

@@ -6,13 +6,14 @@
 #include <set>
 #include <sstream>
 
+#include "dem/common/strings.hpp"
+#include "dem/common/toml_input.hpp"
 #include "dem/ringshear/run_case.hpp"
-#include "dem/scene/toml_input.hpp"
 
 namespace study {
 
 namespace fs = std::filesystem;
-using dem::input::InputError;
+using common::InputError;
 using dem::ringshear::Override;
 using dem::ringshear::Overrides;
 
@@ -41,7 +42,7 @@ std::string toml_text(const toml::node& n, const std::string& file) {
 
 // Display form of a value for ids: strings unquoted, numbers as written.
 std::string plain(const std::string& v) {
-  if (v.size() >= 2 && v.front() == '"' && v.back() == '"') return v.substr(1, v.size() - 2);
+  if (const std::string u = common::unquote(v); u.size() != v.size()) return u;
   std::string s = v;
   if (s.size() > 2 && s.substr(s.size() - 2) == ".0") s.resize(s.size() - 2);
   return s;
@@ -68,7 +69,7 @@ Plan make_plan(const std::string& path, const Overrides& cli) {
   Plan plan;
   plan.sweep_file = path;
   plan.name = fs::path(path).stem().string();
-  const toml::table root = dem::input::parse_file(path);
+  const toml::table root = common::parse_file(path);
   const toml::node* sweep_node = root.get("sweep");
   const auto keys = dem::ringshear::valid_keys();
 
@@ -91,7 +92,7 @@ Plan make_plan(const std::string& path, const Overrides& cli) {
       if (k.str() != "sweep")
         throw InputError(path, static_cast<int>(v.source().begin.line), std::string(k.str()),
                          "a sweep file holds only [sweep]; put case keys in the base file or in [sweep.set]");
-    dem::input::TableReader sr(*st, path, "sweep");
+    common::TableReader sr(*st, path, "sweep");
     plan.name = sr.string("name", plan.name);
     const std::string base = sr.string("base", "");
     sr.require(!base.empty(), "base",
@@ -104,7 +105,7 @@ Plan make_plan(const std::string& path, const Overrides& cli) {
     sr.require(replicates >= 1 && replicates <= 1000, "replicates", "must be in 1..1000");
     auto check_key = [&](const std::string& k, int line) {
       if (std::find(keys.begin(), keys.end(), k) != keys.end()) return;
-      const std::string hint = dem::input::closest_key(k, keys);
+      const std::string hint = common::closest_key(k, keys);
       throw InputError(
           path, line, k,
           "not a config key" + (hint.empty() ? std::string() : "; did you mean '" + hint + "'?"));
@@ -143,7 +144,7 @@ Plan make_plan(const std::string& path, const Overrides& cli) {
       for (std::size_t k = 0; k < a->size(); ++k) {
         const toml::table* ct = a->get(k)->as_table();
         sr.require(ct != nullptr, "case", "expected an array of tables [[sweep.case]]");
-        dem::input::TableReader cr(*ct, path, "sweep.case[" + std::to_string(k) + "]");
+        common::TableReader cr(*ct, path, "sweep.case[" + std::to_string(k) + "]");
         const std::string id = cr.string("id", "");
         Overrides o;
         if (cr.has("set")) {

@@ -43,7 +43,7 @@ struct Plan {
   std::vector<Case> cases;
 };
 
-// Throws dem::input::InputError (file, line, key) on any bad input.
+// Throws common::InputError (file, line, key) on any bad input.
 Plan make_plan(const std::string& path, const dem::ringshear::Overrides& cli = {});
 
 // Human-readable plan (`study run --dry-run`).

@@ -4,7 +4,7 @@
 include(Catch)
 
 add_library(test_main OBJECT main.cpp)
-target_link_libraries(test_main PUBLIC Catch2::Catch2)
+target_link_libraries(test_main PUBLIC Catch2::Catch2 PRIVATE ringshear_sanitizers)
 
 function(ringshear_add_tests layer)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*_test.cpp)
@@ -16,7 +16,8 @@ function(ringshear_add_tests layer)
     target_compile_definitions(${target} PRIVATE RINGSHEAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     # ctest runs two tests at a time on 2 cores: one OpenMP thread each (tests that need more
     # threads, e.g. the determinism test, set them explicitly)
-    catch_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    # -w NoTests: a run whose test name matches nothing fails instead of passing with 0 assertions
+    catch_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} EXTRA_ARGS -w NoTests
                          PROPERTIES LABELS ${layer} ENVIRONMENT OMP_NUM_THREADS=1)
   endforeach()
 endfunction()

@@ -8,13 +8,13 @@
 #include <optional>
 #include <sstream>
 
+#include "dem/common/toml_input.hpp"
 #include "dem/hash.hpp"
-#include "dem/scene/toml_input.hpp"
 
 namespace dem::ringshear {
 
-using input::InputError;
-using input::TableReader;
+using common::InputError;
+using common::TableReader;
 
 namespace {
 
@@ -370,11 +370,11 @@ std::vector<std::string> valid_keys() {
 }
 
 RingShearConfig read_config(const std::string& path, const Overrides& overrides) {
-  toml::table root = input::parse_file(path);
+  toml::table root = common::parse_file(path);
   const auto keys = valid_keys();
   for (const Override& o : overrides) {
     if (std::find(keys.begin(), keys.end(), o.key) == keys.end()) {
-      const std::string hint = input::closest_key(o.key, keys);
+      const std::string hint = common::closest_key(o.key, keys);
       throw InputError(o.origin, o.line, o.key,
                        "unknown key" + (hint.empty() ? std::string() : "; did you mean '" + hint + "'?"));
     }
@@ -483,16 +483,8 @@ std::string physical_check(const RingShearConfig& c, std::string& key) {
   if (c.numerics.dt > 0.0) {
     const double m =
         c.specimen.density * 4.0 / 3.0 * kPi * std::pow(rm * (1.0 - c.specimen.radius_spread), 3);
-    // a quarter of the undamped single-contact limit 2 sqrt(m/k), or the dashpot limit
-    const double limit = stable_timestep(m, c.contact_model(true), 0.5);
-    if (c.numerics.dt > limit) {
-      char msg[200];
-      std::snprintf(
-          msg, sizeof msg,
-          "timestep %.4g s is above the stability limit %.4g s; omit dt_s for the automatic timestep",
-          c.numerics.dt, limit);
-      return fail("numerics.dt_s", msg);
-    }
+    if (const std::string e = timestep_limit_error(c.numerics.dt, m, c.contact_model(true)); !e.empty())
+      return fail("numerics.dt_s", e + "; omit dt_s for the automatic timestep");
   }
   for (const LinearParams* p : {&c.contact.ball_ball, &c.contact.ball_wall})
     if (p->beta_n >= 1.0 || p->beta_s >= 1.0) {

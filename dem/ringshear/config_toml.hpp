@@ -23,7 +23,7 @@ struct Override {
 using Overrides = std::vector<Override>;
 Overrides parse_overrides(const std::vector<std::string>& set_args);
 
-// Reads and validates a case file (with overrides applied on top). Throws input::InputError.
+// Reads and validates a case file (with overrides applied on top). Throws common::InputError.
 RingShearConfig read_config(const std::string& path, const Overrides& overrides = {});
 
 // The fully resolved configuration as TOML, every key written out with its unit (round-trips through

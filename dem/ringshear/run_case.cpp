@@ -9,8 +9,10 @@
 #include <sstream>
 
 #include "dem/checkpoint.hpp"
+#include "dem/common/files.hpp"
 #include "dem/diagnostics.hpp"
 #include "dem/ringshear/config_toml.hpp"
+#include "dem/ringshear/paper_label.hpp"
 #include "dem/ringshear/provenance.hpp"
 #include "dem/servo.hpp"
 #include "dem/vtk.hpp"
@@ -141,17 +143,8 @@ bool escaped(const World& w, const Cell& cell, std::string& why) {
 }  // namespace
 
 std::string case_id(const RingShearConfig& cfg) {
-  std::string rate;
-  if (std::abs(cfg.loading.shear_rate - 5.28) < 1e-9) {
-    rate = "LR";
-  } else if (std::abs(cfg.loading.shear_rate - 52.8) < 1e-9) {
-    rate = "HR";
-  } else {
-    rate = "R" + num(cfg.loading.shear_rate);
-  }
-  std::string id = rate + "-" + num(cfg.loading.normal_stress * 1e-3);
-  if (cfg.contact.ball_ball.mu_r > 0.0 && cfg.contact.rolling != RollingModel::none) id += "-RF";
-  return id;
+  return paper_label(cfg.loading.shear_rate, cfg.loading.normal_stress * 1e-3,
+                     cfg.contact.ball_ball.mu_r > 0.0 && cfg.contact.rolling != RollingModel::none);
 }
 
 std::string series_csv(const std::vector<Sample>& s) {
@@ -205,7 +198,7 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
   hooks.log = [&](const std::string& s) { log(s); };
 
   const std::string hash = config_hash(cfg);
-  write_file_atomic(dir + "/config.toml", to_toml(cfg));
+  common::write_file_atomic(dir + "/config.toml", to_toml(cfg));
   auto write_status = [&](const std::string& status, const std::string& reason) {
     std::string s =
         "key,value\nstatus," + status + "\nreason," + reason + "\ncase_id," + id + "\nconfig_hash," + hash +
@@ -222,7 +215,7 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
         num(res.us_per_particle_step) + "\nlocal_damping_deposit," +
         num(cfg.preparation.deposit_local_damping) + "\nlocal_damping_preparation," +
         num(cfg.preparation.local_damping) + "\nlocal_damping_shear," + num(cfg.loading.local_damping) + "\n";
-    write_file_atomic(dir + "/status.csv", s);
+    common::write_file_atomic(dir + "/status.csv", s);
   };
   std::error_code ec;
   fs::remove(dir + "/metrics.csv", ec);  // a case only looks complete once it is
@@ -327,7 +320,7 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
       st.h.wall_s += omp_get_wtime() - wall0;
       save_checkpoint(ckpt, w, pack(st));
       st.h.wall_s -= omp_get_wtime() - wall0;
-      write_file_atomic(dir + "/timeseries.partial.csv", series_csv(st.series));
+      common::write_file_atomic(dir + "/timeseries.partial.csv", series_csv(st.series));
     }
     if (opt.stop_after_steps >= 0 && this_run >= opt.stop_after_steps) {
       res.status = "stopped";
@@ -359,22 +352,22 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
   res.shear_wall_s = st.h.wall_s + (omp_get_wtime() - wall0);
   res.us_per_particle_step =
       st.h.steps > 0 ? res.shear_wall_s / (double(st.h.steps) * double(w.particles.size())) * 1e6 : 0.0;
-  write_file_atomic(dir + "/profile.csv", profile_csv(st.profiles));
+  common::write_file_atomic(dir + "/profile.csv", profile_csv(st.profiles));
   if (!fail.empty()) {
     res.status = "failed";
     res.reason = fail;
     log("FAILED: " + fail + " (last good state: " + ckpt + ")");
-    write_file_atomic(dir + "/timeseries.partial.csv", series_csv(st.series));
+    common::write_file_atomic(dir + "/timeseries.partial.csv", series_csv(st.series));
     write_status("failed", fail);
     return res;
   }
   res.metrics = compute_metrics(st.series, cfg.output.residual_window);
-  write_file_atomic(dir + "/timeseries.csv", series_csv(st.series));
+  common::write_file_atomic(dir + "/timeseries.csv", series_csv(st.series));
   fs::remove(dir + "/timeseries.partial.csv", ec);
   fs::remove(ckpt, ec);  // the finished case is its outputs
   res.status = "complete";
   write_status("complete", "");
-  write_file_atomic(dir + "/metrics.csv", metrics_csv(res.metrics));
+  common::write_file_atomic(dir + "/metrics.csv", metrics_csv(res.metrics));
   log("complete: " + std::to_string(st.h.steps) + " shear steps, " + num(res.shear_wall_s) + " s wall, " +
       num(res.us_per_particle_step) + " us/particle-step");
   return res;

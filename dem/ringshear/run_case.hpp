@@ -48,8 +48,7 @@ struct CaseResult {
   std::int64_t particles_in_cell = 0;  // at the end: balls whose centre lies inside the cell
 };
 
-// The paper's nomenclature where it applies (LR/HR for 5.28/52.8 deg/s, the normal stress in kPa, RF
-// when mu_r > 0: "LR-200-RF", "HR-500"), otherwise the same pattern with the rate written out.
+// paper_label (dem/ringshear/paper_label.hpp) of the case: RF when mu_r > 0 with a rolling model.
 std::string case_id(const RingShearConfig& cfg);
 
 CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt);

@@ -1,3 +1,3 @@
-# Input-file readers and the verification-scene runner. Not part of the engine (which knows no TOML).
-add_library(dem_scene STATIC toml_input.cpp scene.cpp)
-target_link_libraries(dem_scene PUBLIC dem tomlplusplus::tomlplusplus PRIVATE ringshear_warnings)
+# The verification-scene runner (TOML scenes through common/toml_input). Not part of the engine (which knows no TOML).
+add_library(dem_scene STATIC scene.cpp)
+target_link_libraries(dem_scene PUBLIC dem common PRIVATE ringshear_warnings)

@@ -7,12 +7,12 @@
 #include <random>
 #include <sstream>
 
-#include "dem/checkpoint.hpp"
-#include "dem/scene/toml_input.hpp"
+#include "dem/common/files.hpp"
+#include "dem/common/toml_input.hpp"
 
 namespace dem::scene {
 
-using input::TableReader;
+using common::TableReader;
 
 namespace {
 
@@ -41,8 +41,13 @@ LinearParams read_params(TableReader t, double r_ref, bool wall) {
   return p;
 }
 
+Vec3 vec3(TableReader& t, const std::string& key, const Vec3& def) {
+  const auto v = t.triple(key, {def.x(), def.y(), def.z()});
+  return {v[0], v[1], v[2]};
+}
+
 Vec3 unit(TableReader& t, const std::string& key, const Vec3& def) {
-  const Vec3 v = t.vec3(key, def);
+  const Vec3 v = vec3(t, key, def);
   t.require(v.norm() > 0.0, key, "must be a non-zero vector");
   return v.normalized();
 }
@@ -52,24 +57,24 @@ void read_wall(TableReader t, World& w) {
   wall.name = t.string("name", "wall" + std::to_string(w.walls.size()));
   const std::string type = t.string("type", "");
   if (type == "plane") {
-    wall.shape = PlaneWall{t.vec3("point_m", Vec3::Zero()), unit(t, "normal", Vec3::UnitZ())};
+    wall.shape = PlaneWall{vec3(t, "point_m", Vec3::Zero()), unit(t, "normal", Vec3::UnitZ())};
   } else if (type == "annulus") {
-    AnnularPlate a{t.vec3("center_m", Vec3::Zero()), unit(t, "normal", Vec3::UnitZ()),
+    AnnularPlate a{vec3(t, "center_m", Vec3::Zero()), unit(t, "normal", Vec3::UnitZ()),
                    t.number("r_in_m", 0.0), t.required_number("r_out_m")};
     t.require(a.r_in >= 0.0 && a.r_out > a.r_in, "r_out_m", "need 0 <= r_in_m < r_out_m");
     wall.shape = a;
   } else if (type == "cylinder") {
-    CylinderWall c{t.vec3("base_m", Vec3::Zero()), unit(t, "axis", Vec3::UnitZ()),
-                   t.required_number("radius_m"),  t.number("z_min_m", -1e30),
-                   t.number("z_max_m", 1e30),      t.boolean("inside", true)};
+    CylinderWall c{vec3(t, "base_m", Vec3::Zero()), unit(t, "axis", Vec3::UnitZ()),
+                   t.required_number("radius_m"),   t.number("z_min_m", -1e30),
+                   t.number("z_max_m", 1e30),       t.boolean("inside", true)};
     t.require(c.radius > 0.0, "radius_m", "must be > 0");
     wall.shape = c;
   } else if (type == "box") {
     BoxWall b;
-    b.center = t.vec3("center_m", Vec3::Zero());
-    b.half = t.vec3("half_extents_m", Vec3::Constant(0.5));
+    b.center = vec3(t, "center_m", Vec3::Zero());
+    b.half = vec3(t, "half_extents_m", Vec3::Constant(0.5));
     const Vec3 ax = unit(t, "axis_x", Vec3::UnitX());
-    const Vec3 ay_raw = t.vec3("axis_y", Vec3::UnitY());
+    const Vec3 ay_raw = vec3(t, "axis_y", Vec3::UnitY());
     const Vec3 ay = (ay_raw - ay_raw.dot(ax) * ax);
     t.require(ay.norm() > 1e-12, "axis_y", "must not be parallel to axis_x");
     b.axes.col(0) = ax;
@@ -81,9 +86,9 @@ void read_wall(TableReader t, World& w) {
     t.require(false, "type",
               "expected \"plane\", \"annulus\", \"cylinder\" or \"box\", got \"" + type + "\"");
   }
-  wall.motion.velocity = t.vec3("velocity_m_per_s", Vec3::Zero());
+  wall.motion.velocity = vec3(t, "velocity_m_per_s", Vec3::Zero());
   wall.motion.omega = t.number("omega_rad_per_s", 0.0);
-  wall.motion.axis_point = t.vec3("axis_point_m", Vec3::Zero());
+  wall.motion.axis_point = vec3(t, "axis_point_m", Vec3::Zero());
   wall.motion.axis = unit(t, "rotation_axis", Vec3::UnitZ());
   t.finish();
   w.add_wall(wall);
@@ -94,8 +99,9 @@ void read_particle(TableReader t, World& w) {
   const double rho = t.number("density_kg_per_m3", 2600.0);
   t.require(r > 0.0, "radius_m", "must be > 0");
   t.require(rho > 0.0, "density_kg_per_m3", "must be > 0");
-  w.particles.add_sphere(t.vec3("position_m", Vec3::Zero()), r, rho, t.vec3("velocity_m_per_s", Vec3::Zero()),
-                         t.vec3("angular_velocity_rad_per_s", Vec3::Zero()));
+  w.particles.add_sphere(vec3(t, "position_m", Vec3::Zero()), r, rho,
+                         vec3(t, "velocity_m_per_s", Vec3::Zero()),
+                         vec3(t, "angular_velocity_rad_per_s", Vec3::Zero()));
   t.finish();
 }
 
@@ -104,7 +110,7 @@ void read_lattice(TableReader t, World& w) {
   const std::string kind = t.string("kind", "sc");
   const double a = t.required_number("cell_m");
   const auto n = t.integers("cells");
-  const Vec3 origin = t.vec3("origin_m", Vec3::Zero());
+  const Vec3 origin = vec3(t, "origin_m", Vec3::Zero());
   const double r = t.required_number("radius_m");
   const double rho = t.number("density_kg_per_m3", 2600.0);
   t.require(a > 0.0, "cell_m", "must be > 0");
@@ -132,8 +138,8 @@ void read_lattice(TableReader t, World& w) {
 // velocities of amplitude speed_m_per_s.
 void read_cloud(TableReader t, World& w) {
   const std::int64_t count = t.integer("count", 0);
-  const Vec3 lo = t.vec3("box_min_m", Vec3::Zero());
-  const Vec3 hi = t.vec3("box_max_m", Vec3::Constant(0.01));
+  const Vec3 lo = vec3(t, "box_min_m", Vec3::Zero());
+  const Vec3 hi = vec3(t, "box_max_m", Vec3::Constant(0.01));
   const double r = t.required_number("radius_m");
   const double spread = t.number("radius_spread", 0.0);
   const double rho = t.number("density_kg_per_m3", 2600.0);
@@ -172,14 +178,14 @@ void read_cloud(TableReader t, World& w) {
 }  // namespace
 
 Scene load_scene(const std::string& path) {
-  const toml::table root = input::parse_file(path);
+  const toml::table root = common::parse_file(path);
   TableReader top(root, path, "");
   Scene s;
   s.file = path;
   World& w = s.world;
 
   auto sc = top.table("scene");
-  if (!sc) throw input::InputError(path, 1, "scene", "missing [scene] table");
+  if (!sc) throw common::InputError(path, 1, "scene", "missing [scene] table");
   s.name = sc->string("name", std::filesystem::path(path).stem().string());
   s.duration = sc->required_number("duration_s");
   sc->require(s.duration > 0.0, "duration_s", "must be > 0");
@@ -187,7 +193,7 @@ Scene load_scene(const std::string& path) {
   const double safety = sc->number("timestep_safety", 0.2);
   sc->require(dt >= 0.0, "dt_s", "must be >= 0 (0 = automatic)");
   sc->require(safety > 0.0 && safety <= 1.0, "timestep_safety", "must be in (0, 1]");
-  w.gravity = sc->vec3("gravity_m_per_s2", Vec3::Zero());
+  w.gravity = vec3(*sc, "gravity_m_per_s2", Vec3::Zero());
   s.record_every = sc->integer("record_every", 1);
   sc->require(s.record_every >= 1, "record_every", "must be >= 1");
   for (auto id : sc->integers("record")) s.record.push_back(static_cast<Index>(id));
@@ -199,11 +205,11 @@ Scene load_scene(const std::string& path) {
   for (auto& t : top.tables("particle")) read_particle(t, w);
   for (auto& t : top.tables("lattice")) read_lattice(t, w);
   for (auto& t : top.tables("cloud")) read_cloud(t, w);
-  if (w.particles.size() == 0) throw input::InputError(path, 1, "particle", "the scene has no particles");
+  if (w.particles.size() == 0) throw common::InputError(path, 1, "particle", "the scene has no particles");
   const double r_ref = *std::min_element(w.particles.radius.begin(), w.particles.radius.end());
 
   auto ct = top.table("contact");
-  if (!ct) throw input::InputError(path, 1, "contact", "missing [contact] table");
+  if (!ct) throw common::InputError(path, 1, "contact", "missing [contact] table");
   w.model.dashpot_mode = dashpot_mode_from_string(ct->string("dashpot_mode", "full"));
   w.model.rolling = rolling_model_from_string(ct->string("rolling", "rrlinear"));
   w.model.local_damping = ct->number("local_damping", 0.0);
@@ -220,7 +226,7 @@ Scene load_scene(const std::string& path) {
     e.time = t.required_number("time_s");
     if (t.has("gravity_m_per_s2")) {
       e.set_gravity = true;
-      e.gravity = t.vec3("gravity_m_per_s2", Vec3::Zero());
+      e.gravity = vec3(t, "gravity_m_per_s2", Vec3::Zero());
     }
     t.finish();
     s.events.push_back(e);
@@ -247,18 +253,11 @@ Scene load_scene(const std::string& path) {
   const double m_min = *std::min_element(w.particles.mass.begin(), w.particles.mass.end());
   const double dt_auto = stable_timestep(m_min, w.model, safety);
   w.dt = dt > 0.0 ? dt : dt_auto;
-  // limit: a quarter of the undamped single-contact limit 2 sqrt(m/k), or the dashpot limit
-  const double limit = stable_timestep(m_min, w.model, 0.5);
-  if (w.dt > limit) {
-    char msg[200];
-    std::snprintf(msg, sizeof msg,
-                  "timestep %.4g s is above the stability limit %.4g s; use a smaller dt_s or omit it", w.dt,
-                  limit);
-    throw input::InputError(path, top.line_of("scene"), "scene.dt_s", msg);
-  }
+  if (const std::string e = timestep_limit_error(w.dt, m_min, w.model); !e.empty())
+    throw common::InputError(path, top.line_of("scene"), "scene.dt_s", e + "; use a smaller dt_s or omit it");
   for (Index id : s.record)
     if (id < 0 || id >= w.particles.size())
-      throw input::InputError(path, 0, "scene.record", "no particle with id " + std::to_string(id));
+      throw common::InputError(path, 0, "scene.record", "no particle with id " + std::to_string(id));
   return s;
 }
 
@@ -357,7 +356,7 @@ void write_outputs(const Scene& s, const Result& r, const std::string& dir) {
         tr << "," << (*a)[0] << "," << (*a)[1] << "," << (*a)[2];
     tr << "\n";
   }
-  write_file_atomic(dir + "/trajectory.csv", tr.str());
+  common::write_file_atomic(dir + "/trajectory.csv", tr.str());
 
   std::ostringstream wl;
   wl.precision(17);
@@ -374,7 +373,7 @@ void write_outputs(const Scene& s, const Result& r, const std::string& dir) {
     }
     wl << "\n";
   }
-  write_file_atomic(dir + "/walls.csv", wl.str());
+  common::write_file_atomic(dir + "/walls.csv", wl.str());
 
   std::ostringstream sm;
   sm.precision(10);
@@ -383,7 +382,7 @@ void write_outputs(const Scene& s, const Result& r, const std::string& dir) {
      << (r.first_contact_time >= 0 ? r.contact_duration() : 0.0) << "\nmax_overlap_m," << r.max_overlap
      << "\n";
   for (const auto& [k, v] : r.measured) sm << k << "," << v << "\n";
-  write_file_atomic(dir + "/summary.csv", sm.str());
+  common::write_file_atomic(dir + "/summary.csv", sm.str());
 }
 
 }  // namespace dem::scene

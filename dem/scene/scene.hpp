@@ -58,7 +58,7 @@ struct Result {
   double contact_duration() const { return last_contact_time - first_contact_time; }
 };
 
-// Throws input::InputError (file, line, key) on bad input.
+// Throws common::InputError (file, line, key) on bad input.
 Scene load_scene(const std::string& path);
 Result run_scene(Scene scene);
 // trajectory.csv, walls.csv, summary.csv in dir (created).

@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <iostream>
 
+#include "dem/common/toml_input.hpp"
 #include "dem/scene/scene.hpp"
-#include "dem/scene/toml_input.hpp"
 #include "dem/tools/bench.hpp"
 
 int main(int argc, char** argv) {

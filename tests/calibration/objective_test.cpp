@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "dem/common/toml_input.hpp"
 #include "dem/ringshear/config_toml.hpp"
-#include "dem/scene/toml_input.hpp"
 
 namespace fs = std::filesystem;
 namespace rs = dem::ringshear;
@@ -104,7 +104,7 @@ TEST_CASE("target cases the base config cannot express fail with the targets lin
     try {
       calib::Evaluator ev(s, calib::read_targets(s.targets_file), {}, false);
       FAIL("accepted: " << why);
-    } catch (const dem::input::InputError& e) {
+    } catch (const common::InputError& e) {
       INFO(e.what());
       CHECK(e.file == s.targets_file);
       CHECK(e.line == line);

@@ -15,6 +15,7 @@
 #include <stdexcept>
 
 #include "calibration/report_sections.hpp"
+#include "dem/common/gnuplot.hpp"
 #include "dem/ringshear/provenance.hpp"
 #include "study/plots.hpp"
 
@@ -293,7 +294,7 @@ TEST_CASE("calibration report: a missing required file throws naming it", "[repo
 
 TEST_CASE("calibration report: figures drawn by gnuplot", "[report]") {
   ::unsetenv("RINGSHEAR_NO_GNUPLOT");
-  if (study::find_on_path("gnuplot").empty()) {
+  if (common::find_on_path("gnuplot").empty()) {
     WARN("gnuplot not on PATH: figure files not checked");
     return;
   }

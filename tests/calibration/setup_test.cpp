@@ -6,10 +6,10 @@
 #include <filesystem>
 #include <fstream>
 
-#include "dem/scene/toml_input.hpp"
+#include "dem/common/toml_input.hpp"
 
 namespace fs = std::filesystem;
-using dem::input::InputError;
+using common::InputError;
 
 namespace {
 std::string write_file(const std::string& name, const std::string& body) {

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "dem/scene/toml_input.hpp"
+#include "dem/common/toml_input.hpp"
 
 namespace fs = std::filesystem;
 
@@ -88,7 +88,7 @@ TEST_CASE("malformed targets files name the line and the reason", "[calibration]
       try {
         (void)calib::read_targets(path);
         FAIL("accepted " << b.name);
-      } catch (const dem::input::InputError& e) {
+      } catch (const common::InputError& e) {
         INFO(e.what());
         CHECK(e.file == path);
         CHECK(e.line == b.line);

@@ -1,4 +1,4 @@
-// Verification tests with known answers (/work/shared/VALIDATION.md): inclined planes (§3.5, §3.6), rolling
+// Verification tests with known answers (../shared/VALIDATION.md): inclined planes (§3.5, §3.6), rolling
 // resistance (§2.1, §2.2, §2.4), the 1D column under gravity (§3.8) and drop and bounce (§3.3). Each case
 // runs a scene of tests/verification/{incline,rolling,column,bounce}_*.toml, sometimes with one parameter
 // changed here.

@@ -1,5 +1,5 @@
-// Bad scene input (dem/scene/scene.hpp, dem/scene/toml_input.hpp): every error is a
-// dem::input::InputError whose message is "file:line: key: what" and names the full key; unknown keys
+// Bad scene input (dem/scene/scene.hpp, dem/common/toml_input.hpp): every error is a
+// common::InputError whose message is "file:line: key: what" and names the full key; unknown keys
 // come with the closest valid key. The small bad files are written to a temp dir.
 #include <unistd.h>
 
@@ -9,8 +9,8 @@
 #include <optional>
 #include <string>
 
+#include "dem/common/toml_input.hpp"
 #include "dem/scene/scene.hpp"
-#include "dem/scene/toml_input.hpp"
 
 namespace fs = std::filesystem;
 
@@ -87,7 +87,7 @@ struct Caught {
 std::optional<Caught> load_error(const std::string& path) {
   try {
     (void)dem::scene::load_scene(path);
-  } catch (const dem::input::InputError& e) {
+  } catch (const common::InputError& e) {
     return Caught{e.what(), e.file, e.key, e.line};
   } catch (const std::exception& e) {
     FAIL_CHECK("load_scene threw something else than InputError: " << e.what());

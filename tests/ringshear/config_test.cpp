@@ -4,8 +4,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "dem/common/toml_input.hpp"
 #include "dem/ringshear/config_toml.hpp"
-#include "dem/scene/toml_input.hpp"
 
 namespace fs = std::filesystem;
 using dem::ringshear::read_config;
@@ -67,7 +67,7 @@ TEST_CASE("malformed ring-shear configs are rejected with file, line, key and re
     try {
       (void)read_config(path);
       FAIL("accepted a malformed config: " << b.name);
-    } catch (const dem::input::InputError& e) {
+    } catch (const common::InputError& e) {
       const std::string msg = e.what();
       INFO("message: " << msg);
       CHECK(e.file == path);
@@ -88,13 +88,13 @@ TEST_CASE("command-line overrides are checked like file keys", "[ringshear][conf
   try {
     (void)read_config(path, dem::ringshear::parse_overrides({"loading.shear_rate_deg_per_sec=52.8"}));
     FAIL("accepted an unknown override key");
-  } catch (const dem::input::InputError& e) {
+  } catch (const common::InputError& e) {
     CHECK(std::string(e.what()).find("did you mean 'loading.shear_rate_deg_per_s'") != std::string::npos);
   }
   try {
     (void)read_config(path, dem::ringshear::parse_overrides({"loading.normal_stress_kPa=-5"}));
     FAIL("accepted a negative override");
-  } catch (const dem::input::InputError& e) {
+  } catch (const common::InputError& e) {
     CHECK(std::string(e.what()).find("command line --set") == 0);
     CHECK(e.key == "loading.normal_stress_kPa");
   }

@@ -15,9 +15,10 @@
 #include <sstream>
 #include <tuple>
 
+#include "dem/common/csv.hpp"
+#include "dem/common/gnuplot.hpp"
 #include "dem/ringshear/metrics.hpp"
 #include "dem/ringshear/run_case.hpp"
-#include "study/csv_table.hpp"
 #include "study/plots.hpp"
 #include "study/trends.hpp"
 
@@ -240,7 +241,7 @@ TEST_CASE("study report: sections, trend verdicts, figures and provenance", "[re
   CHECK(md.find("0 / 0.7 / 0") != std::string::npos);  // local damping deposit / preparation / shear
 
   const auto links = image_links(md);
-  if (study::find_on_path("gnuplot").empty()) {
+  if (common::find_on_path("gnuplot").empty()) {
     WARN("gnuplot not on PATH: figure files not checked");
     CHECK(warnings.find("not drawn") != std::string::npos);
   } else {
@@ -391,15 +392,15 @@ TEST_CASE("trend verdicts: a seed-to-seed spread larger than the difference is w
 }
 
 TEST_CASE("csv reader: quoted fields, CRLF, key,value with commas", "[report]") {
-  const auto recs = study::parse_csv("a,b,c\r\n1,\"x, \"\"y\"\"\",\n\n");
+  const auto recs = common::parse_csv("a,b,c\r\n1,\"x, \"\"y\"\"\",\n\n");
   REQUIRE(recs.size() == 2);
   CHECK(recs[1] == std::vector<std::string>{"1", "x, \"y\"", ""});
-  CHECK(std::isnan(study::parse_number("")));
-  CHECK(std::isnan(study::parse_number("1.5x")));
-  CHECK(study::parse_number(" 2.5e-3 ") == 2.5e-3);
+  CHECK(std::isnan(common::parse_number("")));
+  CHECK(std::isnan(common::parse_number("1.5x")));
+  CHECK(common::parse_number(" 2.5e-3 ") == 2.5e-3);
   const fs::path p = temp_root("kv.csv");
   put(p, "key,value\nreason,a, b, c\nstatus,failed\n");
-  const auto kv = study::read_key_values(p.string());
+  const auto kv = common::read_key_values(p.string());
   CHECK(kv.get("reason") == "a, b, c");
   CHECK(kv.get("status") == "failed");
   fs::remove(p);

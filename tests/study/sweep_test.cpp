@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "dem/scene/toml_input.hpp"
+#include "dem/common/toml_input.hpp"
 
 namespace fs = std::filesystem;
 
@@ -116,7 +116,7 @@ TEST_CASE("sweep errors name the file, line and key before anything runs", "[stu
     try {
       (void)study::make_plan(path);
       FAIL("accepted");
-    } catch (const dem::input::InputError& e) {
+    } catch (const common::InputError& e) {
       INFO(e.what());
       CHECK(e.file == path);
       CHECK(e.line == b.line);

@@ -1,9 +1,9 @@
-#include "dem/scene/toml_input.hpp"
+#include "dem/common/toml_input.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-namespace dem::input {
+namespace common {
 
 namespace {
 std::string format_message(const std::string& file, int line, const std::string& key,
@@ -141,23 +141,24 @@ std::string TableReader::string(const std::string& key, const std::string& def) 
   return *s;
 }
 
-Vec3 TableReader::vec3(const std::string& key, const Vec3& def) {
+std::array<double, 3> TableReader::triple(const std::string& key, const std::array<double, 3>& def) {
   const toml::node* n = get(key);
   if (!n) return def;
   const toml::array* a = n->as_array();
   if (!a || a->size() != 3) fail(key, "expected an array of 3 numbers, e.g. [0.0, 0.0, 1.0]");
-  Vec3 v;
+  std::array<double, 3> v{};
   for (std::size_t k = 0; k < 3; ++k) {
     const toml::node& e = *a->get(k);
     if (auto d = e.value_exact<double>()) {
-      v[static_cast<Eigen::Index>(k)] = *d;
+      v[k] = *d;
     } else if (auto i = e.value_exact<std::int64_t>()) {
-      v[static_cast<Eigen::Index>(k)] = static_cast<double>(*i);
+      v[k] = static_cast<double>(*i);
     } else {
       fail(key, "expected an array of 3 numbers");
     }
   }
-  if (!v.allFinite()) fail(key, "must be finite");
+  for (double x : v)
+    if (!std::isfinite(x)) fail(key, "must be finite");
   return v;
 }
 
@@ -232,4 +233,4 @@ void TableReader::finish() const {
   }
 }
 
-}  // namespace dem::input
+}  // namespace common

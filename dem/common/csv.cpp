@@ -1,4 +1,4 @@
-#include "study/csv_table.hpp"
+#include "dem/common/csv.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -8,7 +8,9 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace study {
+#include "dem/common/files.hpp"
+
+namespace common {
 
 namespace {
 const std::string kEmpty;
@@ -17,6 +19,13 @@ bool blank(const std::vector<std::string>& rec) {
   return rec.size() == 1 && rec[0].empty();
 }
 }  // namespace
+
+std::string csv_cell(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string o = "\"";
+  for (char ch : s) o += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return o + "\"";
+}
 
 std::vector<std::vector<std::string>> parse_csv(std::string_view text) {
   std::vector<std::vector<std::string>> out;
@@ -90,14 +99,6 @@ std::vector<double> CsvTable::numbers(std::string_view name) const {
   return v;
 }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read " + path);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 CsvTable read_csv(const std::string& path) {
   auto recs = parse_csv(read_text(path));
   CsvTable t;
@@ -136,4 +137,4 @@ KeyValues read_key_values(const std::string& path) {
   return kv;
 }
 
-}  // namespace study
+}  // namespace common

@@ -1,19 +1,20 @@
 // Strict reading of TOML input files (toml++). Every value read is checked for type and range; every
 // key not read is an error that names the file, the line and the key and suggests the closest valid
-// key. Shared by the scene runner and the ring-shear configuration (not part of the engine).
+// key. Used by every layer that reads input files (scene runner, ring-shear configuration, sweeps,
+// calibration settings); knows nothing of DEM.
 #pragma once
 
 #include <toml++/toml.h>
 
+#include <array>
+#include <cstdint>
 #include <optional>
 #include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-#include "dem/types.hpp"
-
-namespace dem::input {
+namespace common {
 
 // "file:line: key: what" — the message of every input error.
 class InputError : public std::runtime_error {
@@ -41,7 +42,7 @@ class TableReader {
   std::int64_t integer(const std::string& key, std::int64_t def);
   bool boolean(const std::string& key, bool def);
   std::string string(const std::string& key, const std::string& def);
-  Vec3 vec3(const std::string& key, const Vec3& def);
+  std::array<double, 3> triple(const std::string& key, const std::array<double, 3>& def);  // [x, y, z]
   std::vector<std::int64_t> integers(const std::string& key);
   std::vector<double> numbers(const std::string& key);
   std::optional<TableReader> table(const std::string& key);
@@ -65,4 +66,4 @@ class TableReader {
   std::vector<std::string> known_;
 };
 
-}  // namespace dem::input
+}  // namespace common

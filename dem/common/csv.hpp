@@ -1,6 +1,8 @@
-// Reading the CSV files of a study directory (summary.csv, study.csv, and each case's timeseries.csv,
-// metrics.csv, profile.csv, status.csv): a small RFC 4180 reader (quoted fields, doubled quotes,
-// CRLF), tables addressed by column name so that the column set may vary, and key,value files.
+// CSV tables of every layer (a study's summary.csv and study.csv, each case's timeseries.csv,
+// metrics.csv, profile.csv, status.csv, a calibration's evaluations.csv ...): one quoting rule for
+// writing (csv_cell), a small RFC 4180 reader (quoted fields, doubled quotes, CRLF), tables addressed
+// by column name so that the column set may vary, and key,value files. (fast-cpp-csv-parser needs the
+// column count at compile time, so it reads only the fixed-column targets files, calibration/targets.cpp.)
 #pragma once
 
 #include <string>
@@ -8,7 +10,10 @@
 #include <utility>
 #include <vector>
 
-namespace study {
+namespace common {
+
+// A field as written: quoted (with doubled quotes) when it contains a comma, a quote or a newline.
+std::string csv_cell(const std::string& s);
 
 // Every record of a CSV text; fields unquoted. Empty lines are skipped.
 std::vector<std::vector<std::string>> parse_csv(std::string_view text);
@@ -29,7 +34,8 @@ struct CsvTable {
   std::vector<double> numbers(std::string_view name) const;     // a whole column (NaN where absent)
 };
 
-// The first record is the header. Throws std::runtime_error naming the file when it cannot be read.
+// The first record is the header. Throws FileError (dem/common/files.hpp) naming the file when it cannot
+// be read.
 CsvTable read_csv(const std::string& path);
 
 // key,value files: the first field is the key, the rest of the record (re-joined with commas, so an
@@ -41,8 +47,6 @@ class KeyValues {
   double number(std::string_view key) const;  // NaN when absent
   bool has(std::string_view key) const;
 };
-KeyValues read_key_values(const std::string& path);  // throws std::runtime_error when unreadable
+KeyValues read_key_values(const std::string& path);  // throws FileError when unreadable
 
-std::string read_text(const std::string& path);  // throws std::runtime_error when unreadable
-
-}  // namespace study
+}  // namespace common
