@@ -1,0 +1,96 @@
+// The whole ring-shear pipeline (cloud, deposit, top platen, equilibration, servo, shear, measurements)
+// bitwise identical on 1 and 2 OpenMP threads. The smoke cell with 1100 balls: above the 1024 balls
+// below which dem/world.cpp steps on one thread (kParallelMin), so the thread teams really split the
+// work; every phase cut short so that both runs take seconds (about 10 s on 2 idle cores). Compared byte for
+// byte: timeseries.csv (every sample column written to 17 significant digits), metrics.csv and profile.csv.
+// The run is checked to be non-trivial (contacts, a loaded servo, a sheared specimen), so the comparison can
+// fail.
+#include <omp.h>
+
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "dem/ringshear/config_toml.hpp"
+#include "dem/ringshear/run_case.hpp"
+
+namespace fs = std::filesystem;
+using namespace dem::ringshear;
+
+namespace {
+
+std::string slurp(const std::string& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+RingShearConfig short_1100_ball_case() {
+  // a wider annulus (80/30 mm) so that the cloud is thin and settles in 0.04 s; a light load (20 kPa)
+  // that the short servo phase can reach
+  const Overrides o = parse_overrides({
+      "specimen.particles=1100",
+      "cell.outer_diameter_mm=80.0",
+      "specimen.cloud_solid_fraction=0.35",
+      "preparation.deposit_max_time_s=0.04",
+      "preparation.platen_speed_mm_per_s=500",
+      "preparation.equilibrium_max_time_s=0.002",
+      "preparation.servo_max_time_s=0.004",
+      "servo.max_speed_mm_per_s=200",
+      "loading.normal_stress_kPa=20",
+      "loading.shear_strain_max=0.006",
+      "output.residual_strain_window=0.002",
+      "output.profile_strains=[0.005]",
+      "output.checkpoint_strain=0.002",
+  });
+  return read_config(std::string(RINGSHEAR_SOURCE_DIR) + "/sweeps/smoke.toml", o);
+}
+
+CaseResult run_on(int threads, const RingShearConfig& cfg, const fs::path& root) {
+  const int old = omp_get_max_threads();
+  omp_set_num_threads(threads);
+  CaseOptions opt;
+  opt.out_root = (root / "out").string();
+  opt.cache_dir = (root / "specimens").string();  // each run prepares its own specimen
+  CaseResult r = run_case(cfg, opt);
+  omp_set_num_threads(old);
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("ring-shear pipeline on 1100 balls: 1 and 2 threads give identical outputs",
+          "[ringshear][threads]") {
+  const RingShearConfig cfg = short_1100_ball_case();
+  REQUIRE(cfg.specimen.particles >= 1024);
+  const fs::path root = fs::temp_directory_path() / "ringshear_threads_test";
+  fs::remove_all(root);
+  const CaseResult one = run_on(1, cfg, root / "t1");
+  const CaseResult two = run_on(2, cfg, root / "t2");
+  INFO("1 thread: " << one.status << " " << one.reason << "; 2 threads: " << two.status << " " << two.reason);
+  REQUIRE(one.status == "complete");
+  REQUIRE(two.status == "complete");
+
+  // non-trivial: every ball in the cell, a consolidated specimen under the servo, a sheared one
+  CHECK(one.particles_in_cell == 1100);
+  REQUIRE(one.series.size() >= 5);
+  CHECK(one.shear_steps > 1000);
+  const Sample& last = one.series.back();
+  CHECK(last.shear_strain >= 0.006);
+  // measured once: cn 1.89, sigma_n 12.7 kPa, q 1.38 kPa at gamma 0.006 after 1528 shear steps
+  CHECK(last.cn > 1.0);           // a contact network, not a gas
+  CHECK(last.sigma_n_kPa > 5.0);  // the top platen carries load
+  CHECK(last.q_kPa > 0.5);
+
+  for (const char* f : {"timeseries.csv", "metrics.csv", "profile.csv"}) {
+    INFO(f);
+    const std::string a = slurp(one.case_dir + "/" + f), b = slurp(two.case_dir + "/" + f);
+    CHECK(a.size() > 100);
+    CHECK(a == b);
+  }
+  CHECK(one.shear_steps == two.shear_steps);
+  CHECK(one.prep.steps == two.prep.steps);
+  fs::remove_all(root);
+}
