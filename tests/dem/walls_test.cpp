@@ -66,7 +66,7 @@ Vec3 rot_z(double angle, const Vec3& v) {
 
 }  // namespace
 
-TEST_CASE("plane wall: normal, overlap, contact point; one-sided", "[dem][walls]") {
+TEST_CASE("plane wall: normal, overlap, contact point, one-sided", "[dem][walls]") {
   const double r = 1e-3;
   const dem::Wall floor = make_wall(dem::PlaneWall{{0, 0, 1}, {0, 0, 1}});
   check_contact(floor, {0.3, 0.2, 1.0008}, r, {0, 0, 1}, 2e-4, {0.3, 0.2, 1.0});

@@ -6,6 +6,7 @@
 // The run is checked to be non-trivial (contacts, a loaded servo, a sheared specimen), so the comparison can
 // fail.
 #include <omp.h>
+#include <unistd.h>
 
 #include <catch2/catch.hpp>
 #include <filesystem>
@@ -65,7 +66,8 @@ TEST_CASE("ring-shear pipeline on 1100 balls: 1 and 2 threads give identical out
           "[ringshear][threads]") {
   const RingShearConfig cfg = short_1100_ball_case();
   REQUIRE(cfg.specimen.particles >= 1024);
-  const fs::path root = fs::temp_directory_path() / "ringshear_threads_test";
+  // per process: other checkouts on the machine run the same test at the same time
+  const fs::path root = fs::temp_directory_path() / ("ringshear_threads_test_" + std::to_string(::getpid()));
   fs::remove_all(root);
   const CaseResult one = run_on(1, cfg, root / "t1");
   const CaseResult two = run_on(2, cfg, root / "t2");
