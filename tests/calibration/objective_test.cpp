@@ -2,6 +2,8 @@
 // set (free keys, SP/RF, the packing settings), and target cases the base cannot express (issue #5).
 #include "calibration/objective.hpp"
 
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
@@ -14,7 +16,7 @@ namespace rs = dem::ringshear;
 
 namespace {
 std::string write_file(const std::string& name, const std::string& body) {
-  const fs::path dir = fs::temp_directory_path() / "ringshear_objective_test";
+  const fs::path dir = fs::temp_directory_path() / ("ringshear_objective_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string path = (dir / name).string();
   std::ofstream(path) << body;
@@ -30,7 +32,8 @@ calib::Settings settings(const std::string& base, const std::string& packing) {
   s.targets_file = write_file("targets.csv", kTargets);
   s.base_file = base;
   s.packing = packing;
-  s.out_dir = (fs::temp_directory_path() / "ringshear_objective_test" / "out").string();
+  s.out_dir = (fs::temp_directory_path() / ("ringshear_objective_test_" + std::to_string(::getpid())) / "out")
+                  .string();
   calib::finish_settings(s);  // default free parameters: mu, mu_r
   return s;
 }

@@ -1,6 +1,8 @@
 // Calibration settings: --free arguments and calibration TOML files, good and malformed.
 #include "calibration/setup.hpp"
 
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
@@ -13,7 +15,7 @@ using common::InputError;
 
 namespace {
 std::string write_file(const std::string& name, const std::string& body) {
-  const fs::path dir = fs::temp_directory_path() / "ringshear_setup_test";
+  const fs::path dir = fs::temp_directory_path() / ("ringshear_setup_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string path = (dir / name).string();
   std::ofstream(path) << body;

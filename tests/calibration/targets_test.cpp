@@ -2,6 +2,8 @@
 // the reason, before anything runs (issue #5).
 #include "calibration/targets.hpp"
 
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
@@ -12,7 +14,7 @@ namespace fs = std::filesystem;
 
 namespace {
 std::string write_file(const std::string& name, const std::string& body) {
-  const fs::path dir = fs::temp_directory_path() / "ringshear_targets_test";
+  const fs::path dir = fs::temp_directory_path() / ("ringshear_targets_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string path = (dir / name).string();
   std::ofstream(path) << body;

@@ -1,5 +1,7 @@
 // Malformed ring-shear configs: each must be rejected with an error that names the file, the line and
 // the key (and, for unknown keys, the closest valid key), before anything runs.
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
@@ -12,7 +14,7 @@ using dem::ringshear::read_config;
 
 namespace {
 std::string write_case(const std::string& name, const std::string& body) {
-  const fs::path dir = fs::temp_directory_path() / "ringshear_config_test";
+  const fs::path dir = fs::temp_directory_path() / ("ringshear_config_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string path = (dir / (name + ".toml")).string();
   std::ofstream(path) << body;

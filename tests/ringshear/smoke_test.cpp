@@ -2,6 +2,8 @@
 // high rate to gamma = 0.1), run in-process: outputs, conservation, servo, torque consistency,
 // contact stress in force balance (sigma_zz = sigma_n) and vs torque, friction level, and restart after a
 // stop.
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
@@ -36,7 +38,7 @@ double mean_residual(const std::vector<Sample>& s, double g_from, F f) {
 
 TEST_CASE("smoke ring shear: outputs, servo band, torque and stress consistency, restart",
           "[ringshear][smoke]") {
-  const fs::path root = fs::temp_directory_path() / "ringshear_smoke_test";
+  const fs::path root = fs::temp_directory_path() / ("ringshear_smoke_test_" + std::to_string(::getpid()));
   fs::remove_all(root);
   const auto cfg = read_config(std::string(RINGSHEAR_SOURCE_DIR) + "/sweeps/smoke.toml");
   CaseOptions opt;
@@ -132,4 +134,5 @@ TEST_CASE("smoke ring shear: outputs, servo band, torque and stress consistency,
   CHECK(b2.resumed);
   CHECK(slurp(b2.case_dir + "/timeseries.csv") == slurp(a.case_dir + "/timeseries.csv"));
   CHECK(slurp(b2.case_dir + "/metrics.csv") == slurp(a.case_dir + "/metrics.csv"));
+  fs::remove_all(root);  // per process (1.5 MB): not left behind
 }

@@ -1,6 +1,8 @@
 // Sweep plans: expansion counts, case ids, override order, errors with file, line and key.
 #include "study/sweep.hpp"
 
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
@@ -11,7 +13,7 @@ namespace fs = std::filesystem;
 
 namespace {
 std::string write(const std::string& name, const std::string& body) {
-  const fs::path dir = fs::temp_directory_path() / "ringshear_sweep_test";
+  const fs::path dir = fs::temp_directory_path() / ("ringshear_sweep_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string p = (dir / name).string();
   std::ofstream(p) << body;
