@@ -6,11 +6,20 @@ include(Catch)
 add_library(test_main OBJECT main.cpp)
 target_link_libraries(test_main PUBLIC Catch2::Catch2 PRIVATE ringshear_sanitizers)
 
+# Tests that run whole ring-shear cases are labelled <layer>-pipeline (one label: catch_discover_tests
+# would split a list): `ctest -L ringshear` still selects them, `-LE pipeline` leaves them out (minutes
+# each in the sanitizer build, where .ci/run does so).
+set(ringshear_pipeline_tests ringshear_smoke_test ringshear_threads_test)
+
 function(ringshear_add_tests layer)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*_test.cpp)
   foreach(src ${sources})
     get_filename_component(name ${src} NAME_WE)
     set(target ${layer}_${name})
+    set(label ${layer})
+    if(target IN_LIST ringshear_pipeline_tests)
+      set(label ${layer}-pipeline)
+    endif()
     add_executable(${target} ${src})
     target_link_libraries(${target} PRIVATE test_main ${ARGN} ringshear_warnings)
     target_compile_definitions(${target} PRIVATE RINGSHEAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -18,7 +27,7 @@ function(ringshear_add_tests layer)
     # threads, e.g. the determinism test, set them explicitly)
     # -w NoTests: a run whose test name matches nothing fails instead of passing with 0 assertions
     catch_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} EXTRA_ARGS -w NoTests
-                         PROPERTIES LABELS ${layer} ENVIRONMENT OMP_NUM_THREADS=1)
+                         PROPERTIES LABELS ${label} ENVIRONMENT OMP_NUM_THREADS=1)
   endforeach()
 endfunction()
 
@@ -31,16 +40,21 @@ add_test(NAME study_run_smoke COMMAND study_cli run sweeps/smoke.toml --out ${CM
 add_test(NAME study_kill_and_resume_smoke
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ringshear/kill_resume.sh $<TARGET_FILE:study_cli>
                  ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-kill-resume)
-set_tests_properties(study_run_smoke study_kill_and_resume_smoke PROPERTIES LABELS ringshear ENVIRONMENT OMP_NUM_THREADS=1)
+set_tests_properties(study_run_smoke study_kill_and_resume_smoke PROPERTIES LABELS ringshear-pipeline
+                     ENVIRONMENT OMP_NUM_THREADS=1)
 ringshear_add_tests(study study_lib study_runner)
 add_test(NAME study_driver_smoke_sweep
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study/study_cli.sh $<TARGET_FILE:study_cli> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_BINARY_DIR}/test-study)
-set_tests_properties(study_driver_smoke_sweep PROPERTIES LABELS study ENVIRONMENT OMP_NUM_THREADS=1)
+set_tests_properties(study_driver_smoke_sweep PROPERTIES LABELS study-pipeline ENVIRONMENT OMP_NUM_THREADS=1)
 ringshear_add_tests(calibration calibrator)
 # Synthetic recovery at smoke scale: targets at known friction, calibration from a distant start, kill -9
 # and rerun, sensitivity and report (about 3 minutes on 2 cores).
 add_test(NAME calibration_synthetic_recovery
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/calibration/recovery.sh $<TARGET_FILE:study_cli>
                  $<TARGET_FILE:calibrate_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-recovery)
-set_tests_properties(calibration_synthetic_recovery PROPERTIES LABELS calibration RUN_SERIAL TRUE)
+set_tests_properties(calibration_synthetic_recovery PROPERTIES LABELS calibration-pipeline RUN_SERIAL TRUE)
+
+# Each layer includes only the layers it links (tests/layering.sh).
+add_test(NAME layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layering.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(layering PROPERTIES LABELS build)
