@@ -14,18 +14,6 @@ void check(double v, std::string_view what, std::string_view field) {
     throw DemError(std::string(what) + "." + std::string(field) + " = " + std::to_string(v) +
                    ": must be finite and >= 0");
 }
-
-constexpr std::array<std::pair<std::string_view, DashpotMode>, 4> kDashpotNames{{
-    {"full", DashpotMode::full},
-    {"no_tension", DashpotMode::no_tension},
-    {"slip", DashpotMode::slip},
-    {"no_tension_slip", DashpotMode::no_tension_slip},
-}};
-constexpr std::array<std::pair<std::string_view, RollingModel>, 3> kRollingNames{{
-    {"none", RollingModel::none},
-    {"rrlinear", RollingModel::rrlinear},
-    {"constant_torque", RollingModel::constant_torque},
-}};
 }  // namespace
 
 void validate(const LinearParams& p, std::string_view what) {
@@ -80,22 +68,22 @@ std::string timestep_limit_error(double dt, double m_min, const ContactModel& m)
 }
 
 std::string_view to_string(DashpotMode m) {
-  for (auto& [name, v] : kDashpotNames)
+  for (auto& [name, v] : kDashpotModeNames)
     if (v == m) return name;
   return "?";
 }
 std::string_view to_string(RollingModel m) {
-  for (auto& [name, v] : kRollingNames)
+  for (auto& [name, v] : kRollingModelNames)
     if (v == m) return name;
   return "?";
 }
 DashpotMode dashpot_mode_from_string(std::string_view s) {
-  for (auto& [name, v] : kDashpotNames)
+  for (auto& [name, v] : kDashpotModeNames)
     if (name == s) return v;
   throw DemError("unknown dashpot mode '" + std::string(s) + "' (full, no_tension, slip, no_tension_slip)");
 }
 RollingModel rolling_model_from_string(std::string_view s) {
-  for (auto& [name, v] : kRollingNames)
+  for (auto& [name, v] : kRollingModelNames)
     if (name == s) return v;
   throw DemError("unknown rolling model '" + std::string(s) + "' (none, rrlinear, constant_torque)");
 }

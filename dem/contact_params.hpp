@@ -3,8 +3,10 @@
 // coefficients in exactly one place (from_deformability, stable_timestep).
 #pragma once
 
+#include <array>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include "dem/types.hpp"
 
@@ -66,6 +68,19 @@ double stable_timestep(double m_min, const ContactModel& m, double safety = 0.2,
 // limit 2 sqrt(m/k), or the dashpot limit (stable_timestep with safety 0.5). "" when dt is within it,
 // else "timestep <dt> s is above the stability limit <limit> s".
 std::string timestep_limit_error(double dt, double m_min, const ContactModel& m);
+
+// The one name table of each mode (input files, outputs, error messages), in declaration order.
+inline constexpr std::array<std::pair<std::string_view, DashpotMode>, 4> kDashpotModeNames{{
+    {"full", DashpotMode::full},
+    {"no_tension", DashpotMode::no_tension},
+    {"slip", DashpotMode::slip},
+    {"no_tension_slip", DashpotMode::no_tension_slip},
+}};
+inline constexpr std::array<std::pair<std::string_view, RollingModel>, 3> kRollingModelNames{{
+    {"none", RollingModel::none},
+    {"rrlinear", RollingModel::rrlinear},
+    {"constant_torque", RollingModel::constant_torque},
+}};
 
 std::string_view to_string(DashpotMode m);
 std::string_view to_string(RollingModel m);

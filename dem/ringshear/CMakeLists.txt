@@ -1,5 +1,5 @@
 # The ring-shear test: a client of the dem engine (cell, preparation, servo, shear, measurements).
-add_library(ringshear STATIC config_toml.cpp cell.cpp measure.cpp specimen.cpp metrics.cpp run_case.cpp provenance.cpp
+add_library(ringshear STATIC config_toml.cpp config_keys.cpp config_checks.cpp cell.cpp measure.cpp specimen.cpp metrics.cpp run_case.cpp provenance.cpp
                              paper_label.cpp)
 target_link_libraries(ringshear PUBLIC dem common PRIVATE ringshear_warnings)
 add_dependencies(ringshear ringshear_commit)
