@@ -196,7 +196,7 @@ void apply_override(toml::table& root, const Override& o) {
 
 }  // namespace
 
-std::string schema::std::string filtered_toml(const RingShearConfig& c, std::function<bool(Phase)> include) {
+std::string schema::filtered_toml(const RingShearConfig& c, std::function<bool(Phase)> include) {
   RingShearConfig copy = c;
   WriteVisitor w;
   w.include = std::move(include);
