@@ -212,7 +212,11 @@ void save_checkpoint(const std::string& path, const World& w, const std::string&
   file.pod(static_cast<std::uint64_t>(payload.out.size()));
   file.out.append(payload.out);
   file.pod(fnv1a(payload.out));
-  common::write_file_atomic(path, file.out);
+  try {
+    common::write_file_atomic(path, file.out);
+  } catch (const common::FileError& e) {
+    throw DemError(e.what());  // the engine's one error type (dem/types.hpp)
+  }
 }
 
 World load_checkpoint(const std::string& path, std::string* user) {

@@ -8,6 +8,16 @@
 
 namespace dem {
 
+namespace {
+void write_file(const std::string& path, const std::string& text) {
+  try {
+    common::write_file_atomic(path, text);
+  } catch (const common::FileError& e) {
+    throw DemError(e.what());  // the engine's one error type (dem/types.hpp)
+  }
+}
+}  // namespace
+
 void write_particles_vtp(const std::string& path, const World& w) {
   const Particles& P = w.particles;
   std::ostringstream o;
@@ -33,7 +43,7 @@ void write_particles_vtp(const std::string& path, const World& w) {
   o << "</DataArray><DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
   for (Index i = 0; i < P.size(); ++i) o << i + 1 << "\n";
   o << "</DataArray></Verts>\n</Piece></PolyData></VTKFile>\n";
-  common::write_file_atomic(path, o.str());
+  write_file(path, o.str());
 }
 
 namespace {
@@ -113,7 +123,7 @@ void write_walls_vtp(const std::string& path, const World& w, double extent) {
   o << "</DataArray><DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
   for (const auto& p : m.polys) o << (off += static_cast<long>(p.size())) << "\n";
   o << "</DataArray></Polys>\n</Piece></PolyData></VTKFile>\n";
-  common::write_file_atomic(path, o.str());
+  write_file(path, o.str());
 }
 
 }  // namespace dem
