@@ -75,15 +75,39 @@ CalibrationResult run_calibration(Evaluator& ev) {
     r.termination = o.termination;
     r.optimiser_evaluations += o.evaluations;
     // the best evaluation seen (the optimiser's answer, looked up in the history)
+    // (only evaluations whose cases all finished: a failed one has J = kFailedJ and is no answer)
     r.J_best = std::numeric_limits<double>::infinity();
+    r.successful_evaluations = 0;
     for (const Evaluation& e : ev.history())
-      if ((e.purpose == "optimise" || e.purpose == "start") && e.J < r.J_best) {
-        r.J_best = e.J;
-        r.best = e.p;
-        r.best_index = e.index;
-        r.y_best = e.y;
-        r.best_cases = e.case_ids;
+      if ((e.purpose == "optimise" || e.purpose == "start") && e.ok) {
+        ++r.successful_evaluations;
+        if (e.J < r.J_best) {
+          r.J_best = e.J;
+          r.best = e.p;
+          r.best_index = e.index;
+          r.y_best = e.y;
+          r.best_cases = e.case_ids;
+        }
       }
+    if (r.successful_evaluations == 0) {
+      std::string why;
+      for (const Evaluation& e : ev.history())
+        if (!e.ok) {
+          why = e.failure;
+          break;
+        }
+      r.best = r.start;
+      r.J_best = std::nan("");
+      r.best_index = 0;
+      r.best_cases.clear();
+      r.y_best.assign(m, std::nan(""));
+      r.warnings.push_back("every evaluation failed (" + std::to_string(r.optimiser_evaluations + 1) +
+                           " evaluations; the first failure: " + why +
+                           "): there is no best point; see the case directories' log.txt");
+      r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      r.simulations = ev.simulations();
+      return r;
+    }
     if (s.sensitivity == "none") break;
     jac = central_jacobian(batch, r.best, r.fd_step, lo, hi);
     const Evaluation* better = nullptr;

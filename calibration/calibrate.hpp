@@ -39,6 +39,9 @@ struct CalibrationResult {
   int morris_trajectories = 0;
   double wall_s = 0;
   int simulations = 0;
+  // Evaluations of the optimiser (and the start) whose every case finished. 0: there is no best point
+  // (best is the start, J_best NaN) and the calibration failed.
+  int successful_evaluations = 0;
 };
 
 CalibrationResult run_calibration(Evaluator& ev);

@@ -13,14 +13,18 @@
 #include <filesystem>
 #include <iostream>
 #include <mutex>
+#include <optional>
 
 #include "calibration/calibrate.hpp"
 #include "calibration/make_targets.hpp"
 #include "calibration/report.hpp"
 #include "dem/checkpoint.hpp"
 #include "dem/ringshear/provenance.hpp"
+#include "dem/scene/names.hpp"
 #include "dem/scene/toml_input.hpp"
+#include "dem/tools/cli_checks.hpp"
 #include "study/csv_table.hpp"
+#include "study/housekeeping.hpp"
 
 #ifdef RINGSHEAR_HAVE_MPI
 #include <mpi.h>
@@ -59,25 +63,39 @@ int main(int argc, char** argv) {
       "free parameter key=lo:hi[:start] (repeatable; default mu=0.2:1.0 and mu_r=0:0.7 ball-ball)");
   app.add_option("--set", sets, "override a config key in every case (repeatable)");
   app.add_option("--algorithm", algorithm, "bobyqa (default), neldermead, cobyla, direct_l, crs2");
-  app.add_option("--max-evals", max_evals, "optimiser evaluations (default 200)");
-  app.add_option("--starts", starts, "multi-start: local runs from quasi-random starts (default 1)");
-  app.add_option("--max-seconds", max_seconds, "stop the optimiser after this wall time");
-  app.add_option("--xtol", xtol, "stop when a step is below this fraction of every range (default 0.01)");
-  app.add_option("--initial-step", step, "first step, fraction of every range (default 0.25)");
+  app.add_option("--max-evals", max_evals, "optimiser evaluations (default 200)")
+      ->check(cli_checks::at_least(1));
+  app.add_option("--starts", starts, "multi-start: local runs from quasi-random starts (default 1)")
+      ->check(cli_checks::at_least(1));
+  app.add_option("--max-seconds", max_seconds, "stop the optimiser after this wall time")
+      ->check(cli_checks::positive());
+  app.add_option("--xtol", xtol, "stop when a step is below this fraction of every range (default 0.01)")
+      ->check(cli_checks::between(0, true, 1, true));
+  app.add_option("--initial-step", step, "first step, fraction of every range (default 0.25)")
+      ->check(cli_checks::between(0, true, 0.5, false));
   app.add_option("--sensitivity", sensitivity, "local (default), morris, none");
-  app.add_option("--replicates", replicates, "packings for the noise at the optimum (default 3)");
-  app.add_option("--fd-step", fd, "central-difference step, fraction of every range (default 0.1)");
+  app.add_option("--replicates", replicates, "packings for the noise at the optimum (default 3)")
+      ->check(cli_checks::at_least(2));
+  app.add_option("--fd-step", fd, "central-difference step, fraction of every range (default 0.1)")
+      ->check(cli_checks::between(0, true, 0.5, false));
   app.add_option("--restarts", restarts,
-                 "local restarts when a central-difference point beats the optimum (default 2)");
-  app.add_option("--morris-trajectories", trajectories, "Morris trajectories (default 10)");
+                 "local restarts when a central-difference point beats the optimum (default 2)")
+      ->check(cli_checks::at_least(0));
+  app.add_option("--morris-trajectories", trajectories, "Morris trajectories (default 10)")
+      ->check(cli_checks::at_least(2));
   app.add_option("--packing", packing,
                  "what every parameter set shares: specimen (default; the friction switches when shear "
                  "starts), deposit (consolidated at its own friction) or own (nothing)");
-  app.add_option("--out", s.out_dir, "results directory (default runs/calibration-<targets>)");
-  app.add_option("--cache", ro.cache_dir, "prepared-specimen cache (default OUT/specimens)");
-  app.add_option("--report-dir", s.report_dir, "where the report goes (default reports)");
-  app.add_option("--jobs", ro.jobs, "cases at a time (default: fill the cores)");
-  app.add_option("--threads", ro.threads, "OpenMP threads per case (default: cores / jobs)");
+  app.add_option("--out", s.out_dir, "results directory (default runs/calibration-<targets>)")
+      ->check(cli_checks::non_empty_path());
+  app.add_option("--cache", ro.cache_dir, "prepared-specimen cache (default OUT/specimens)")
+      ->check(cli_checks::non_empty_path());
+  app.add_option("--report-dir", s.report_dir, "where the report goes (default reports)")
+      ->check(cli_checks::non_empty_path());
+  app.add_option("--jobs", ro.jobs, "cases at a time (default: fill the cores)")
+      ->check(cli_checks::at_least(1));
+  app.add_option("--threads", ro.threads, "OpenMP threads per case (default: cores / jobs)")
+      ->check(cli_checks::at_least(1));
   app.add_flag("--dry-run", dry, "check the inputs, print the cases and stop");
   app.add_flag("--quiet", quiet, "no progress lines");
 
@@ -87,9 +105,10 @@ int main(int argc, char** argv) {
   tg->add_option("--study", mt.study_dir, "study directory, e.g. runs/quick")
       ->required()
       ->check(CLI::ExistingDirectory);
-  tg->add_option("--out", mt_out, "targets CSV to write")->required();
+  tg->add_option("--out", mt_out, "targets CSV to write")->required()->check(cli_checks::non_empty_path());
   tg->add_option("--metrics", mt_metrics, "comma-separated metrics (default peak_q_kPa,residual_q_kPa)");
-  tg->add_option("--sigma-rel", mt.sigma_rel, "sigma as a fraction of |value| (default 0.05)");
+  tg->add_option("--sigma-rel", mt.sigma_rel, "sigma as a fraction of |value| (default 0.05)")
+      ->check(cli_checks::positive());
   tg->add_option("--only", mt.only, "keep cases whose label contains this, e.g. HR");
   std::string rep_dir;
   auto* rep = app.add_subcommand("report", "rebuild a calibration's report from its directory alone");
@@ -135,16 +154,17 @@ int main(int argc, char** argv) {
     }
     for (auto& o : dem::ringshear::parse_overrides(sets)) s.set.push_back(o);
     if (!algorithm.empty()) s.optimizer.algorithm = algorithm;
-    if (max_evals > 0) s.optimizer.max_evaluations = max_evals;
-    if (starts > 0) s.optimizer.starts = starts;
-    if (max_seconds >= 0) s.optimizer.max_seconds = max_seconds;
-    if (xtol > 0) s.xtol = xtol;
-    if (step > 0) s.initial_step = step;
+    // every value given is range-checked by its option (an invalid one is an error, never a default)
+    if (app.count("--max-evals")) s.optimizer.max_evaluations = max_evals;
+    if (app.count("--starts")) s.optimizer.starts = starts;
+    if (app.count("--max-seconds")) s.optimizer.max_seconds = max_seconds;
+    if (app.count("--xtol")) s.xtol = xtol;
+    if (app.count("--initial-step")) s.initial_step = step;
     if (!sensitivity.empty()) s.sensitivity = sensitivity;
-    if (replicates > 0) s.replicates = replicates;
-    if (fd > 0) s.fd_step = fd;
-    if (restarts >= 0) s.restarts = restarts;
-    if (trajectories > 0) s.morris_trajectories = trajectories;
+    if (app.count("--replicates")) s.replicates = replicates;
+    if (app.count("--fd-step")) s.fd_step = fd;
+    if (app.count("--restarts")) s.restarts = restarts;
+    if (app.count("--morris-trajectories")) s.morris_trajectories = trajectories;
     if (!packing.empty()) s.packing = packing;
     calib::finish_settings(s);
     calib::TargetSet ts = calib::read_targets(s.targets_file);  // before anything runs
@@ -203,6 +223,8 @@ int main(int argc, char** argv) {
       return 0;
     }
     std::filesystem::create_directories(fs.out_dir);
+    std::optional<study::DirLock> lock;  // one calibration per results folder
+    if (rank == 0) lock.emplace(fs.out_dir);
     if (rank == 0) {
       const std::time_t t = std::time(nullptr);
       char when[64];
@@ -223,6 +245,18 @@ int main(int argc, char** argv) {
       dem::write_file_atomic(fs.out_dir + "/calibration.csv", meta);
     }
     const calib::CalibrationResult r = calib::run_calibration(ev);
+    if (rank == 0 && r.successful_evaluations == 0) {
+      calib::write_result_tables(ev, r, fs.out_dir);
+      for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+      std::fprintf(stderr,
+                   "error: calibration %s failed: no evaluation succeeded, so there is no best point "
+                   "(evaluations in %s/evaluations.csv)\n",
+                   fs.name.c_str(), fs.out_dir.c_str());
+#ifdef RINGSHEAR_HAVE_MPI
+      if (mpi) MPI_Finalize();
+#endif
+      return 1;
+    }
     if (rank == 0) {
       calib::write_result_tables(ev, r, fs.out_dir);
       std::printf("best (eval %d, J = %.6g, %s):", r.best_index, r.J_best, r.termination.c_str());
@@ -246,8 +280,11 @@ int main(int argc, char** argv) {
   } catch (const dem::input::InputError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;
+  } catch (const study::FolderInUse& e) {
+    std::fprintf(stderr, "error: %s\n", dem::input::printable(e.what()).c_str());
+    return 3;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
+    std::fprintf(stderr, "error: %s\n", dem::input::printable(e.what()).c_str());
     return 1;
   }
 }

@@ -81,6 +81,9 @@ std::string bar_script(const BarChart& b, const std::string& svg_path) {
   for (std::size_t c = 0; c < b.categories.size(); ++c) {
     std::string label = b.categories[c];
     std::replace(label.begin(), label.end(), '"', '\'');
+    // a line break would end the data row (and an "EOD" line the block): labels are data, one line each
+    for (char& ch : label)
+      if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) ch = ' ';
     o += "\"" + label + "\"";
     for (std::size_t s = 0; s < b.series.size(); ++s) {
       const double v = c < b.values[s].size() ? b.values[s][c] : kNaN;

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "dem/scene/names.hpp"
 #include "dem/scene/toml_input.hpp"
 
 namespace calib {
@@ -82,7 +83,11 @@ void read_settings_file(const std::string& path, Settings& s) {
   s.config_file = path;
   if (cal->has("targets")) s.targets_file = rel(cal->string("targets", ""));
   if (cal->has("base")) s.base_file = rel(cal->string("base", ""));
-  if (cal->has("name")) s.name = cal->string("name", "");
+  if (cal->has("name")) {
+    s.name = cal->string("name", "");
+    const std::string why = dem::input::name_problem(s.name);
+    cal->require(why.empty(), "name", why);
+  }
   s.optimizer.algorithm = cal->string("algorithm", s.optimizer.algorithm);
   s.optimizer.max_evaluations =
       static_cast<int>(cal->integer("max_evaluations", s.optimizer.max_evaluations));
@@ -144,7 +149,13 @@ void finish_settings(Settings& s) {
     throw InputError("command line", 0, "--target",
                      "no targets file: give --target FILE (see targets/README.md)");
   if (s.free.empty()) s.free = default_free();
-  if (s.name.empty()) s.name = fs::path(s.targets_file).stem().string();
+  if (s.name.empty()) {
+    s.name = fs::path(s.targets_file).stem().string();
+    if (const std::string why = dem::input::name_problem(s.name); !why.empty())
+      throw InputError("command line", 0, "--target",
+                       "the calibration is named after the targets file, and \"" + s.name + "\" " + why +
+                           "; rename the file or set [calibration] name in a --config file");
+  }
   if (s.out_dir.empty()) s.out_dir = "runs/calibration-" + s.name;
   const auto keys = dem::ringshear::valid_keys();
   for (std::size_t i = 0; i < s.free.size(); ++i) {
@@ -181,6 +192,8 @@ void finish_settings(Settings& s) {
   need(s.sensitivity == "local" || s.sensitivity == "morris" || s.sensitivity == "none", "sensitivity",
        "'" + s.sensitivity + "' is not one of local, morris, none");
   need(s.optimizer.max_evaluations >= 1, "max_evaluations", "must be >= 1");
+  need(s.optimizer.starts >= 1, "starts", "must be >= 1");
+  need(s.optimizer.max_seconds >= 0, "max_seconds", "must be >= 0 (0: no limit)");
   need(s.xtol > 0 && s.xtol < 1, "xtol", "must be in (0, 1): a fraction of each parameter's range");
   need(s.initial_step > 0 && s.initial_step <= 0.5, "initial_step",
        "must be in (0, 0.5]: a fraction of each range");

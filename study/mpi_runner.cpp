@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -17,6 +18,8 @@
 #include "dem/ringshear/config_toml.hpp"
 #include "dem/ringshear/run_case.hpp"
 #include "dem/ringshear/specimen.hpp"
+#include "study/case_state.hpp"
+#include "study/housekeeping.hpp"
 #include "study/runner.hpp"
 
 namespace study {
@@ -32,11 +35,11 @@ namespace {
 constexpr int kTagToMaster = 1, kTagToWorker = 2;
 enum Kind { kStop = 0, kSpecimen = 1, kCase = 2, kReady = 3, kDeposit = 4 };
 
-bool finished(const std::string& dir, const Case& c) {
-  std::ifstream in(dir + "/" + c.id + "/status.csv");
-  std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return fs::exists(dir + "/" + c.id + "/metrics.csv") && all.find("status,complete") != std::string::npos &&
-         all.find("config_hash," + c.config_hash) != std::string::npos;
+bool finished(const std::string& dir, const Case& c, const RunOptions& opt) {
+  std::string why;
+  const CaseState s = case_state(dir + "/" + c.id, c.config_hash, &why);
+  if (s == CaseState::corrupt && opt.log) opt.log("warning: case " + c.id + ": " + why + "; recomputing it");
+  return s == CaseState::complete;
 }
 }  // namespace
 
@@ -63,6 +66,7 @@ StudyOutcome run_study_mpi(const Plan& plan, const RunOptions& opt) {
       h.log = [&](const std::string& s) {
         if (opt.log) opt.log("[rank " + std::to_string(rank) + " " + c.id + "] " + s);
       };
+      // nothing may escape: the coordinator waits for this rank's answer
       try {
         if (task[0] == kDeposit) {
           rs::ensure_deposit(c.config, cache, h);
@@ -77,7 +81,12 @@ StudyOutcome run_study_mpi(const Plan& plan, const RunOptions& opt) {
           ok = rs::run_case(c.config, co).status == "complete" ? 1 : 0;
         }
       } catch (const std::exception& e) {
-        h.info(std::string("failed: ") + e.what());
+        ok = 0;
+        try {
+          h.info(std::string("failed: ") + e.what());
+        } catch (...) {
+        }
+      } catch (...) {
         ok = 0;
       }
       msg[0] = task[0];
@@ -95,10 +104,34 @@ StudyOutcome run_study_mpi(const Plan& plan, const RunOptions& opt) {
   out.study_dir = study_dir;
   out.summary_csv = study_dir + "/summary.csv";
   fs::create_directories(study_dir);
+  std::optional<DirLock> lock;
+  try {
+    lock.emplace(study_dir);
+  } catch (const std::exception& e) {
+    // the workers wait for work: let them go before failing
+    for (int w = 1; w < size; ++w) {
+      int msg[3];
+      MPI_Status st;
+      MPI_Recv(msg, 3, MPI_INT, MPI_ANY_SOURCE, kTagToMaster, MPI_COMM_WORLD, &st);
+      int task[2] = {kStop, -1};
+      MPI_Send(task, 2, MPI_INT, st.MPI_SOURCE, kTagToWorker, MPI_COMM_WORLD);
+    }
+    MPI_Barrier(MPI_COMM_WORLD);
+    throw;
+  }
+  remove_stale_temporaries(study_dir, 2, 0.0, opt.log);
+  remove_stale_temporaries(cache, 0, 600.0, opt.log);
+  auto write_summary = [&] {
+    try {
+      dem::write_file_atomic(out.summary_csv, build_summary(plan, study_dir));
+    } catch (const std::exception& e) {
+      if (opt.log) opt.log(std::string("warning: cannot write ") + out.summary_csv + ": " + e.what());
+    }
+  };
   std::deque<int> deposits, specimens, cases;
   std::set<std::string> keys, dkeys;
   for (int i = 0; i < out.cases; ++i) {
-    if (finished(study_dir, plan.cases[i])) {
+    if (finished(study_dir, plan.cases[i], opt)) {
       ++out.cached;
       if (opt.log) opt.log("case " + plan.cases[i].id + ": cached");
       continue;
@@ -146,7 +179,7 @@ StudyOutcome run_study_mpi(const Plan& plan, const RunOptions& opt) {
     if (msg[0] == kCase) {
       (msg[2] ? out.complete : out.failed) += 1;
       if (opt.log) opt.log("case " + plan.cases[msg[1]].id + ": " + (msg[2] ? "complete" : "failed"));
-      dem::write_file_atomic(out.summary_csv, build_summary(plan, study_dir));
+      write_summary();
     }
     dispatch(st.MPI_SOURCE);
     // waiting workers get another chance once a stage may have finished (each at most once per message:
@@ -157,7 +190,7 @@ StudyOutcome run_study_mpi(const Plan& plan, const RunOptions& opt) {
       dispatch(w);
     }
   }
-  dem::write_file_atomic(out.summary_csv, build_summary(plan, study_dir));
+  write_summary();
   out.complete += out.cached;
   MPI_Barrier(MPI_COMM_WORLD);
   return out;

@@ -55,8 +55,19 @@ PlotSettings detect_gnuplot(bool force_off) {
 }
 
 std::string gnuplot_quote(const std::string& s) {
+  // A single-quoted gnuplot string interprets nothing but '' inside; what could still end it is a line
+  // break (gnuplot reads the rest as the next command): every control character becomes a space, so a
+  // title or label is always data, never a command.
   std::string o = "'";
-  for (char c : s) o += c == '\'' ? std::string("''") : std::string(1, c);
+  for (char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '\'')
+      o += "''";
+    else if (u < 0x20 || u == 0x7f)
+      o += ' ';
+    else
+      o += c;
+  }
   return o + "'";
 }
 

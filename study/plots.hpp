@@ -46,7 +46,7 @@ std::string gnuplot_script(const Figure& f, const std::string& svg_path);
 // that a figure on disk is always complete; otherwise false with the reason in `error`.
 bool run_gnuplot(const std::string& gnuplot, const std::string& svg,
                  const std::function<std::string(const std::string&)>& script, std::string& error);
-std::string gnuplot_quote(const std::string& s);  // '...' with '' for '
+std::string gnuplot_quote(const std::string& s);  // '...' with '' for ', control characters as spaces
 
 class Plotter {
  public:

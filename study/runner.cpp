@@ -21,6 +21,8 @@
 #include "dem/ringshear/provenance.hpp"
 #include "dem/ringshear/run_case.hpp"
 #include "dem/ringshear/specimen.hpp"
+#include "study/case_state.hpp"
+#include "study/housekeeping.hpp"
 
 namespace study {
 
@@ -60,11 +62,14 @@ std::string case_dir(const std::string& study_dir, const Case& c) {
   return study_dir + "/" + c.id;
 }
 
-bool is_done(const std::string& study_dir, const Case& c) {
-  const std::string d = case_dir(study_dir, c);
-  if (!fs::exists(d + "/metrics.csv")) return false;
-  auto kv = read_kv(d + "/status.csv");
-  return kv["status"] == "complete" && kv["config_hash"] == c.config_hash;
+// Finished with this configuration and outputs that match their checksums; a corrupt result is a
+// warning (through log) and is recomputed.
+bool is_done(const std::string& study_dir, const Case& c,
+             const std::function<void(const std::string&)>& log) {
+  std::string why;
+  const CaseState s = case_state(case_dir(study_dir, c), c.config_hash, &why);
+  if (s == CaseState::corrupt && log) log("warning: case " + c.id + ": " + why + "; recomputing it");
+  return s == CaseState::complete;
 }
 
 std::string csv_cell(std::string s) {
@@ -98,12 +103,27 @@ void write_study_meta(const Plan& plan, const std::string& study_dir) {
   dem::write_file_atomic(study_dir + "/study.csv", meta);
 }
 
-// Runs f(i) for i in [0, n) on `jobs` threads, each with `threads` OpenMP threads.
-void parallel_for(int n, int jobs, int threads, const std::function<void(int)>& f) {
+// Runs f(i) for i in [0, n) on `jobs` threads, each with `threads` OpenMP threads. No exception leaves a
+// worker thread (it would terminate the process): one from f(i) goes to on_error(i, what).
+void parallel_for(int n, int jobs, int threads, const std::function<void(int, const std::string&)>& on_error,
+                  const std::function<void(int)>& f) {
   std::atomic<int> next{0};
   auto worker = [&] {
     omp_set_num_threads(std::max(1, threads));
-    for (int i; (i = next++) < n;) f(i);
+    for (int i; (i = next++) < n;) {
+      std::string error;
+      try {
+        f(i);
+      } catch (const std::exception& e) {
+        error = e.what();
+      } catch (...) {
+        error = "unknown exception";
+      }
+      if (!error.empty()) try {
+          on_error(i, error);
+        } catch (...) {
+        }
+    }
   };
   std::vector<std::thread> pool;
   for (int k = 0; k < std::max(1, std::min(jobs, n)); ++k) pool.emplace_back(worker);
@@ -136,6 +156,9 @@ std::string build_summary(const Plan& plan, const std::string& study_dir) {
     auto kv = read_kv(d + "/status.csv");
     std::string status = kv.count("status") ? kv["status"] : "pending";
     if (status == "complete" && kv["config_hash"] != c.config_hash) status = "stale";
+    // metrics.csv only (small): its values go into the table; timeseries.csv is verified before a run
+    if (status == "complete" && case_state(d, c.config_hash, nullptr, false) == CaseState::corrupt)
+      status = "corrupt";
     o += csv_cell(c.id) + "," + status + "," + csv_cell(kv["reason"]);
     for (const auto& a : plan.axes) {
       std::string v;
@@ -173,17 +196,41 @@ StudyOutcome run_study(const Plan& plan, const RunOptions& opt) {
   out.study_dir = opt.out_root + "/" + plan.name;
   out.summary_csv = out.study_dir + "/summary.csv";
   fs::create_directories(out.study_dir);
-  write_study_meta(plan, out.study_dir);
+  const DirLock lock_study(out.study_dir);  // one process per study folder (FolderInUse otherwise)
   const std::string cache = opt.cache_dir.empty() ? opt.out_root + "/specimens" : opt.cache_dir;
   std::mutex mu;
   auto log = [&](const std::string& s) {
     std::lock_guard<std::mutex> lock(mu);
     if (opt.log) opt.log(s);
   };
+  // writes of the study's own files fail with a warning: each case records its own outcome
+  auto try_write = [&](const std::string& what, const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const std::exception& e) {
+      log("warning: cannot write " + what + ": " + e.what());
+    }
+  };
+  try_write(out.study_dir + "/study.csv", [&] { write_study_meta(plan, out.study_dir); });
+  remove_stale_temporaries(out.study_dir, 2, 0.0, log);
+  // the specimen cache: other studies may share it, so only files of writers gone for a while
+  remove_stale_temporaries(cache, 0, 600.0, log);
+  // a cache that cannot be written is reported once; cases whose specimen is not cached then fail at
+  // once instead of preparing it (three times) and failing to save it
+  std::string cache_problem;
+  try {
+    fs::create_directories(cache);
+    const std::string probe = cache + "/.write-test";
+    dem::write_file_atomic(probe, std::string(4096, '.'));
+    fs::remove(probe);
+  } catch (const std::exception& e) {
+    cache_problem = std::string("the specimen cache cannot be written: ") + e.what();
+    log("error: " + cache_problem);
+  }
 
   std::vector<int> todo;
   for (int i = 0; i < out.cases; ++i) {
-    if (is_done(out.study_dir, plan.cases[i])) {
+    if (is_done(out.study_dir, plan.cases[i], log)) {
       ++out.cached;
       log("case " + std::to_string(i + 1) + "/" + std::to_string(out.cases) + " " + plan.cases[i].id +
           ": cached (finished earlier with the same configuration " + plan.cases[i].config_hash + ")");
@@ -191,7 +238,8 @@ StudyOutcome run_study(const Plan& plan, const RunOptions& opt) {
       todo.push_back(i);
     }
   }
-  dem::write_file_atomic(out.summary_csv, build_summary(plan, out.study_dir));
+  try_write(out.summary_csv,
+            [&] { dem::write_file_atomic(out.summary_csv, build_summary(plan, out.study_dir)); });
   if (todo.empty()) {
     out.complete = out.cached;
     log("all " + std::to_string(out.cases) + " cases cached; nothing to run");
@@ -244,40 +292,70 @@ StudyOutcome run_study(const Plan& plan, const RunOptions& opt) {
     return opt.threads > 0 ? opt.threads
                            : std::max(1, cores / std::max(1, std::min<int>(jobs, static_cast<int>(tasks))));
   };
-  parallel_for(static_cast<int>(deposits.size()), jobs, prep_threads(deposits.size()), [&](int k) {
-    const Case& c = plan.cases[deposits[k]];
-    const std::string tag = "[deposit " + rs::deposit_key(c.config).substr(0, 8) + "] ";
-    rs::Hooks h;
-    h.log = [&](const std::string& s) { log(tag + s); };
-    if (opt.status && !opt.quiet)
-      h.progress = [&](const std::string& s) {
-        std::lock_guard<std::mutex> lock(mu);
-        opt.status(tag + s);
-      };
-    try {
-      rs::ensure_deposit(c.config, cache, h);
-    } catch (const std::exception& e) {
-      log(tag + "deposition failed: " + e.what());
-    }
-  });
-  parallel_for(static_cast<int>(firsts.size()), jobs, prep_threads(firsts.size()), [&](int k) {
-    const Case& c = plan.cases[firsts[k]];
-    rs::Hooks h;
-    h.log = [&](const std::string& s) { log("[specimen " + c.specimen_key.substr(0, 8) + "] " + s); };
-    if (opt.status && !opt.quiet)
-      h.progress = [&](const std::string& s) {
-        std::lock_guard<std::mutex> lock(mu);
-        opt.status("[specimen " + c.specimen_key.substr(0, 8) + "] " + s);
-      };
-    try {
-      (void)rs::prepare_specimen(c.config, cache, h);
-    } catch (const std::exception& e) {
-      log("[specimen " + c.specimen_key.substr(0, 8) + "] preparation failed: " + e.what());
-    }
-  });
+  // what failed in preparation is not tried again by the cases (it would fail again, after the work)
+  std::map<std::string, std::string> deposit_failed, specimen_failed;  // key -> reason
+  auto cached_file = [&](const std::string& name) { return fs::exists(cache + "/" + name); };
+  const auto deposit_error = [&](int, const std::string& e) { log("deposition failed: " + e); };
+  parallel_for(static_cast<int>(deposits.size()), jobs, prep_threads(deposits.size()), deposit_error,
+               [&](int k) {
+                 const Case& c = plan.cases[deposits[k]];
+                 const std::string dkey = rs::deposit_key(c.config);
+                 const std::string tag = "[deposit " + dkey.substr(0, 8) + "] ";
+                 if (!cache_problem.empty() && !cached_file(dkey + ".deposit.ckpt")) {
+                   std::lock_guard<std::mutex> lock(mu);
+                   if (!cached_file(c.specimen_key + ".specimen.ckpt")) deposit_failed[dkey] = cache_problem;
+                   return;
+                 }
+                 rs::Hooks h;
+                 h.log = [&](const std::string& s) { log(tag + s); };
+                 if (opt.status && !opt.quiet)
+                   h.progress = [&](const std::string& s) {
+                     std::lock_guard<std::mutex> lock(mu);
+                     opt.status(tag + s);
+                   };
+                 try {
+                   rs::ensure_deposit(c.config, cache, h);
+                 } catch (const std::exception& e) {
+                   log(tag + "deposition failed: " + e.what());
+                   std::lock_guard<std::mutex> lock(mu);
+                   deposit_failed[dkey] = std::string("deposition failed: ") + e.what();
+                 }
+               });
+  const auto specimen_error = [&](int, const std::string& e) { log("preparation failed: " + e); };
+  parallel_for(
+      static_cast<int>(firsts.size()), jobs, prep_threads(firsts.size()), specimen_error, [&](int k) {
+        const Case& c = plan.cases[firsts[k]];
+        {
+          std::lock_guard<std::mutex> lock(mu);
+          const auto dep = deposit_failed.find(rs::deposit_key(c.config));
+          if (dep != deposit_failed.end() && !cached_file(c.specimen_key + ".specimen.ckpt")) {
+            specimen_failed[c.specimen_key] = dep->second;
+            return;
+          }
+        }
+        rs::Hooks h;
+        h.log = [&](const std::string& s) { log("[specimen " + c.specimen_key.substr(0, 8) + "] " + s); };
+        if (opt.status && !opt.quiet)
+          h.progress = [&](const std::string& s) {
+            std::lock_guard<std::mutex> lock(mu);
+            opt.status("[specimen " + c.specimen_key.substr(0, 8) + "] " + s);
+          };
+        try {
+          (void)rs::prepare_specimen(c.config, cache, h);
+        } catch (const std::exception& e) {
+          log("[specimen " + c.specimen_key.substr(0, 8) + "] preparation failed: " + e.what());
+          std::lock_guard<std::mutex> lock(mu);
+          specimen_failed[c.specimen_key] = std::string("preparation failed: ") + e.what();
+        }
+      });
 
   // 2. the cases
-  parallel_for(static_cast<int>(todo.size()), jobs, threads, [&](int k) {
+  const auto case_error = [&](int k, const std::string& e) {
+    std::lock_guard<std::mutex> lock(mu);
+    out.failed += 1;
+    if (opt.log) opt.log("case " + plan.cases[todo[k]].id + ": failed (" + e + ")");
+  };
+  parallel_for(static_cast<int>(todo.size()), jobs, threads, case_error, [&](int k) {
     const int i = todo[k];
     const Case& c = plan.cases[i];
     const std::string tag = std::to_string(i + 1) + "/" + std::to_string(out.cases) + " " + c.id;
@@ -288,21 +366,36 @@ StudyOutcome run_study(const Plan& plan, const RunOptions& opt) {
     co.hooks.log = [&](const std::string& s) { log("[" + tag + "] " + s); };
     co.hooks.fraction = [&, i](double f) { show(i, f); };
     rs::CaseResult r;
+    std::string prep_failure;
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      if (const auto it = specimen_failed.find(c.specimen_key); it != specimen_failed.end())
+        prep_failure = it->second;
+    }
     try {
+      if (!prep_failure.empty()) throw std::runtime_error(prep_failure);
       r = rs::run_case(c.config, co);
     } catch (const std::exception& e) {
       r.status = "failed";
       r.reason = e.what();
-      const std::string d = case_dir(out.study_dir, c);
-      fs::create_directories(d);
-      dem::write_file_atomic(d + "/status.csv", "key,value\nstatus,failed\nreason," + csv_cell(r.reason) +
-                                                    "\nconfig_hash," + c.config_hash + "\n");
+      try {
+        const std::string d = case_dir(out.study_dir, c);
+        fs::create_directories(d);
+        dem::write_file_atomic(d + "/status.csv", "key,value\nstatus,failed\nreason," + csv_cell(r.reason) +
+                                                      "\nconfig_hash," + c.config_hash + "\n");
+      } catch (const std::exception& e2) {
+        r.reason += std::string("; the failure could not be recorded in status.csv either: ") + e2.what();
+      }
     }
     log("case " + tag + ": " + r.status + (r.reason.empty() ? "" : " (" + r.reason + ")"));
     show(i, 1.0);
     std::lock_guard<std::mutex> lock(mu);
     (r.status == "complete" ? out.complete : out.failed) += 1;
-    dem::write_file_atomic(out.summary_csv, build_summary(plan, out.study_dir));
+    try {
+      dem::write_file_atomic(out.summary_csv, build_summary(plan, out.study_dir));
+    } catch (const std::exception& e) {
+      if (opt.log) opt.log("warning: cannot write " + out.summary_csv + ": " + e.what());
+    }
   });
   out.complete += out.cached;
   return out;

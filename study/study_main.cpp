@@ -14,7 +14,11 @@
 #include <mutex>
 
 #include "dem/ringshear/config_toml.hpp"
+#include "dem/ringshear/plausibility.hpp"
+#include "dem/scene/names.hpp"
 #include "dem/scene/toml_input.hpp"
+#include "dem/tools/cli_checks.hpp"
+#include "study/housekeeping.hpp"
 #include "study/report.hpp"
 #include "study/runner.hpp"
 #include "study/sweep.hpp"
@@ -39,7 +43,11 @@ int rank_of_world() {
 }
 
 int report(const std::string& study_dir, const std::string& report_dir) {
-  const std::string name = std::filesystem::path(study_dir).filename().string();
+  std::string name = std::filesystem::path(study_dir).lexically_normal().filename().string();
+  if (name.empty())
+    name = std::filesystem::path(study_dir).lexically_normal().parent_path().filename().string();
+  if (const std::string why = dem::input::name_problem(name); !why.empty())
+    throw dem::input::InputError(study_dir, 0, "", "the study folder's name \"" + name + "\" " + why);
   std::filesystem::create_directories(report_dir);
   const std::string path = report_dir + "/" + name + ".md";
   std::string warnings;
@@ -63,11 +71,16 @@ int main(int argc, char** argv) {
   run->add_option("file", file, "case or sweep file (TOML)")->required()->check(CLI::ExistingFile);
   run->add_option("--set", sets,
                   "override a key in every case: --set loading.normal_stress_kPa=500 (repeatable)");
-  run->add_option("--out", ro.out_root, "output root (default runs): results in OUT/<study>/<case-id>/");
-  run->add_option("--cache", ro.cache_dir, "prepared-specimen cache (default OUT/specimens)");
-  run->add_option("--jobs", ro.jobs, "cases at a time (default: fill the cores)");
-  run->add_option("--threads", ro.threads, "OpenMP threads per case (default: cores / jobs)");
-  run->add_option("--report-dir", report_dir, "where a sweep's report goes (default reports)");
+  run->add_option("--out", ro.out_root, "output root (default runs): results in OUT/<study>/<case-id>/")
+      ->check(cli_checks::non_empty_path());
+  run->add_option("--cache", ro.cache_dir, "prepared-specimen cache (default OUT/specimens)")
+      ->check(cli_checks::non_empty_path());
+  run->add_option("--jobs", ro.jobs, "cases at a time (default: fill the cores)")
+      ->check(cli_checks::at_least(1));
+  run->add_option("--threads", ro.threads, "OpenMP threads per case (default: cores / jobs)")
+      ->check(cli_checks::at_least(1));
+  run->add_option("--report-dir", report_dir, "where a sweep's report goes (default reports)")
+      ->check(cli_checks::non_empty_path());
   run->add_flag("--no-report", no_report, "do not write the report of a sweep");
   run->add_flag("--dry-run", dry, "print the plan and stop");
   run->add_flag("--quiet", ro.quiet, "no progress lines");
@@ -77,7 +90,8 @@ int main(int argc, char** argv) {
   rep->add_option("dir", study_dir, "study directory, e.g. runs/quick")
       ->required()
       ->check(CLI::ExistingDirectory);
-  rep->add_option("--report-dir", report_dir, "where the report goes (default reports)");
+  rep->add_option("--report-dir", report_dir, "where the report goes (default reports)")
+      ->check(cli_checks::non_empty_path());
 
   std::string show_file;
   std::vector<std::string> show_sets;
@@ -89,6 +103,8 @@ int main(int argc, char** argv) {
 
   try {
     if (*show) {
+      if (const std::string why = dem::ringshear::empty_case_file_problem(show_file); !why.empty())
+        throw dem::input::InputError(show_file, 0, "", why);
       std::fputs(dem::ringshear::to_toml(
                      dem::ringshear::read_config(show_file, dem::ringshear::parse_overrides(show_sets)))
                      .c_str(),
@@ -139,8 +155,11 @@ int main(int argc, char** argv) {
   } catch (const dem::input::InputError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;
+  } catch (const study::FolderInUse& e) {
+    std::fprintf(stderr, "error: %s\n", dem::input::printable(e.what()).c_str());
+    return 3;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
+    std::fprintf(stderr, "error: %s\n", dem::input::printable(e.what()).c_str());
     return 1;
   }
 }

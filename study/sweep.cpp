@@ -6,8 +6,11 @@
 #include <set>
 #include <sstream>
 
+#include "dem/ringshear/plausibility.hpp"
 #include "dem/ringshear/run_case.hpp"
+#include "dem/scene/names.hpp"
 #include "dem/scene/toml_input.hpp"
+#include "dem/scene/work_limits.hpp"
 
 namespace study {
 
@@ -47,10 +50,16 @@ std::string plain(const std::string& v) {
   return s;
 }
 
-std::string sanitize(std::string s) {
-  for (char& c : s)
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '_')) c = '_';
-  return s;
+std::string sanitize(const std::string& s) {
+  return dem::input::suggest_name(s);  // [A-Za-z0-9._-], no ".."
+}
+
+// The value of an axis entry for duplicate detection: numbers by value (200 and 200.0 are the same).
+std::string value_key(const std::string& text) {
+  char* end = nullptr;
+  const double d = std::strtod(text.c_str(), &end);
+  if (!text.empty() && *end == '\0') return dem::ringshear::toml_number(d);
+  return text;
 }
 
 const std::set<std::string> kPaperAxes{"loading.shear_rate_deg_per_s", "loading.normal_stress_kPa",
@@ -80,6 +89,8 @@ Plan make_plan(const std::string& path, const Overrides& cli) {
 
   if (!sweep_node) {
     plan.base_file = path;  // a plain case file: the study is named after its [case] name
+    if (const std::string why = dem::ringshear::empty_case_file_problem(path); !why.empty())
+      throw InputError(path, 0, "", why);
     plan.name = dem::ringshear::read_config(path, cli).name;
   } else {
     const toml::table* st = sweep_node->as_table();
@@ -92,12 +103,24 @@ Plan make_plan(const std::string& path, const Overrides& cli) {
         throw InputError(path, static_cast<int>(v.source().begin.line), std::string(k.str()),
                          "a sweep file holds only [sweep]; put case keys in the base file or in [sweep.set]");
     dem::input::TableReader sr(*st, path, "sweep");
+    const bool named = sr.has("name");
     plan.name = sr.string("name", plan.name);
+    if (const std::string why = dem::input::name_problem(plan.name); !why.empty())
+      sr.require(false, "name",
+                 named ? why
+                       : "the study is named after the file, and its name \"" + plan.name + "\" " + why +
+                             "; give [sweep] name = \"...\"");
     const std::string base = sr.string("base", "");
     sr.require(!base.empty(), "base",
                "missing: the case file the sweep starts from, e.g. base = \"paper.toml\"");
     plan.base_file = (fs::path(path).parent_path() / base).lexically_normal().string();
-    sr.require(fs::exists(plan.base_file), "base", "no such file: " + plan.base_file);
+    sr.require(fs::exists(plan.base_file), "base", "not found (no such file): " + plan.base_file);
+    sr.require(!fs::is_directory(plan.base_file), "base",
+               plan.base_file + " is a directory; expected a case file (TOML)");
+    {
+      const std::string why = dem::ringshear::empty_case_file_problem(plan.base_file);
+      sr.require(why.empty(), "base", plan.base_file + ": " + why);
+    }
     mode = sr.string("mode", "grid");
     sr.require(mode == "grid" || mode == "zip", "mode", "expected \"grid\" or \"zip\"");
     replicates = sr.integer("replicates", 1);
@@ -133,7 +156,14 @@ Plan make_plan(const std::string& path, const Overrides& cli) {
         if (!a || a->empty())
           throw InputError(path, line, std::string(k.str()), "an axis needs a non-empty list of values");
         AxisSpec ax{std::string(k.str()), line, {}};
-        for (const auto& e : *a) ax.values.push_back(toml_text(e, path));
+        std::set<std::string> seen_values;
+        for (const auto& e : *a) {
+          ax.values.push_back(toml_text(e, path));
+          if (!seen_values.insert(value_key(ax.values.back())).second)
+            throw InputError(path, static_cast<int>(e.source().begin.line), ax.key,
+                             "the value " + ax.values.back() +
+                                 " is given twice (every case would run twice under one id)");
+        }
         axes.push_back(std::move(ax));
       }
     }
@@ -145,6 +175,12 @@ Plan make_plan(const std::string& path, const Overrides& cli) {
         sr.require(ct != nullptr, "case", "expected an array of tables [[sweep.case]]");
         dem::input::TableReader cr(*ct, path, "sweep.case[" + std::to_string(k) + "]");
         const std::string id = cr.string("id", "");
+        if (cr.has("id")) {
+          const std::string why = dem::input::name_problem(id);
+          cr.require(why.empty(), "id", "case id " + why);
+          for (const auto& [other, unused] : explicit_cases)
+            cr.require(other != id, "id", "case id \"" + id + "\" is given twice");
+        }
         Overrides o;
         if (cr.has("set")) {
           auto t = ct->get("set")->as_table();
@@ -166,6 +202,30 @@ Plan make_plan(const std::string& path, const Overrides& cli) {
   }
   for (const AxisSpec& a : axes) plan.axes.push_back(a.key);
   if (replicates > 1) plan.axes.push_back("case.seed");
+
+  // the number of cases, before expanding anything (a 1e7-case grid would exhaust the memory)
+  {
+    double n = axes.empty() ? (explicit_cases.empty() ? 1.0 : 0.0) : 1.0;
+    if (!axes.empty()) {
+      if (mode == "zip") {
+        n = static_cast<double>(axes.front().values.size());
+      } else {
+        for (const AxisSpec& a : axes) n *= static_cast<double>(a.values.size());
+      }
+    }
+    n = (n + static_cast<double>(explicit_cases.size())) * static_cast<double>(replicates);
+    const double limit = dem::input::work_limits().cases;
+    if (n > limit) {
+      std::string shape;
+      for (const AxisSpec& a : axes)
+        shape += (shape.empty() ? "" : mode == "zip" ? " zip " : " x ") + std::to_string(a.values.size());
+      throw InputError(path, axes.empty() ? 0 : axes.front().line, axes.empty() ? "sweep.case" : "sweep.axes",
+                       "the plan has " + dem::input::g3(n) + " cases (" +
+                           (shape.empty() ? "explicit" : shape) +
+                           (replicates > 1 ? ", x " + std::to_string(replicates) + " replicates" : "") + ")" +
+                           dem::input::limit_note(limit));
+    }
+  }
 
   // combinations of axis values (indices)
   std::vector<std::vector<std::size_t>> combos;
@@ -245,15 +305,34 @@ Plan make_plan(const std::string& path, const Overrides& cli) {
         c.id = sanitize(id.empty() ? dem::ringshear::case_id(c.config) : id);
       }
       if (replicates > 1) c.id += "-s" + std::to_string(c.config.seed);
+      if (const std::string why = dem::input::name_problem(c.id); !why.empty())
+        throw InputError(path, axes.empty() ? 0 : axes.front().line, "sweep.axes",
+                         "the case id \"" + c.id + "\" built from the axis values " + why +
+                             "; give the cases explicit ids ([[sweep.case]] id = \"...\")");
       c.config_hash = dem::ringshear::config_hash(c.config);
       c.specimen_key = dem::ringshear::specimen_key(c.config);
       plan.cases.push_back(std::move(c));
     }
 
-  // ids must be unique
+  // ids must be unique: an explicit id may not repeat another case's; ids built from the axis values
+  // (the paper's nomenclature can give two cases one id) are numbered
   std::map<std::string, int> seen;
-  for (Case& c : plan.cases)
-    if (seen[c.id]++ > 0) c.id += "-" + std::to_string(seen[c.id]);
+  std::map<std::string, std::string> by_hash;
+  std::set<std::string> explicit_ids;
+  for (const auto& [id, o] : explicit_cases)
+    if (!id.empty()) explicit_ids.insert(id);
+  for (Case& c : plan.cases) {
+    if (seen[c.id]++ > 0) {
+      if (explicit_ids.count(c.id))
+        throw InputError(path, 0, "sweep.case", "case id \"" + c.id + "\" is also the id of another case");
+      c.id += "-" + std::to_string(seen[c.id]);
+    }
+    auto [it, fresh] = by_hash.emplace(c.config_hash, c.id);
+    if (!fresh)
+      throw InputError(path, 0, "sweep",
+                       "cases " + it->second + " and " + c.id + " have the same configuration (" +
+                           c.config_hash + "): the same case would run twice");
+  }
   return plan;
 }
 
@@ -261,8 +340,16 @@ std::string describe(const Plan& p) {
   std::ostringstream o;
   std::set<std::string> specimens;
   for (const Case& c : p.cases) specimens.insert(c.specimen_key);
+  double work = 0.0, biggest = 0.0;
+  for (const Case& c : p.cases) {
+    const double w = dem::ringshear::estimate_work(c.config).particle_steps();
+    work += w;
+    biggest = std::max(biggest, w);
+  }
   o << "study " << p.name << ": " << p.cases.size() << " case(s), " << specimens.size()
     << " distinct specimen(s); base " << p.base_file << "\n";
+  o << "  estimated work at most " << dem::input::g3(work) << " particle-steps (largest case "
+    << dem::input::g3(biggest) << "; preparation counted in full for every case)\n";
   for (std::size_t k = 0; k < p.cases.size(); ++k) {
     const Case& c = p.cases[k];
     o << "  " << (k + 1) << ". " << c.id << "  [config " << c.config_hash << ", specimen " << c.specimen_key

@@ -1,5 +1,5 @@
 # The ring-shear test: a client of the dem engine (cell, preparation, servo, shear, measurements).
-add_library(ringshear STATIC config_toml.cpp cell.cpp measure.cpp specimen.cpp metrics.cpp run_case.cpp provenance.cpp)
+add_library(ringshear STATIC plausibility.cpp cache_file.cpp config_toml.cpp cell.cpp measure.cpp specimen.cpp metrics.cpp run_case.cpp provenance.cpp)
 target_link_libraries(ringshear PUBLIC dem dem_scene PRIVATE ringshear_warnings)
 add_dependencies(ringshear ringshear_commit)
 set_source_files_properties(provenance.cpp PROPERTIES OBJECT_DEPENDS ${RINGSHEAR_COMMIT_HEADER})

@@ -9,6 +9,8 @@
 #include <sstream>
 
 #include "dem/hash.hpp"
+#include "dem/ringshear/plausibility.hpp"
+#include "dem/scene/names.hpp"
 #include "dem/scene/toml_input.hpp"
 
 namespace dem::ringshear {
@@ -196,8 +198,8 @@ struct ReadVisitor {
   void text(const std::string& key, std::string& field) {
     if (!*cur || !(*cur)->has(key)) return;
     field = (*cur)->string(key, field);
-    (*cur)->require(!field.empty() && field.find_first_of("/\\ \t") == std::string::npos, key,
-                    "must be a non-empty name without spaces or slashes");
+    const std::string why = input::name_problem(field);
+    (*cur)->require(why.empty(), key, why);
   }
   template <class E>
   void choice(const std::string& key, E& field, const Names<E>& names) {
@@ -394,10 +396,38 @@ RingShearConfig read_config(const std::string& path, const Overrides& overrides)
   for (auto& [name, t] : r.tables)
     if (t) t->finish();
   r.root.finish();
+  // profile strains given beyond the shear given (at the same or a later place: a base file's profiles
+  // beyond a shear that an override shortened are simply not reached)
+  {
+    int rank_profiles = root["output"]["profile_strains"] ? 1 : 0,
+        rank_shear = root["loading"]["shear_strain_max"] ? 1 : 0;
+    const Override* from = nullptr;
+    for (std::size_t k = 0; k < overrides.size(); ++k) {
+      if (overrides[k].key == "output.profile_strains") {
+        rank_profiles = static_cast<int>(k) + 2;
+        from = &overrides[k];
+      }
+      if (overrides[k].key == "loading.shear_strain_max") rank_shear = static_cast<int>(k) + 2;
+    }
+    for (double g : c.output.profile_strains)
+      if (rank_profiles > 0 && rank_profiles >= rank_shear && g > c.loading.shear_strain_max) {
+        const std::string why =
+            "profile strain " + toml_number(g) +
+            " lies beyond the shear (loading.shear_strain_max = " + toml_number(c.loading.shear_strain_max) +
+            "): it would never be taken";
+        if (from) throw InputError(from->origin, from->line, from->key, why);
+        auto it = r.tables.find("output");
+        throw InputError(path,
+                         it != r.tables.end() && it->second ? it->second->line_of("profile_strains") : 0,
+                         "output.profile_strains", why);
+      }
+  }
   std::string key;
   const std::string why = physical_check(c, key);
   if (!why.empty()) {
-    // point at the offending key's line if it is in the file
+    // a value given with --set or by a sweep: say so; otherwise point at the key's line in the file
+    for (auto it = overrides.rbegin(); it != overrides.rend(); ++it)
+      if (it->key == key) throw InputError(it->origin, it->line, key, why + " (given as " + it->value + ")");
     int line = 0;
     const auto dot = key.rfind('.');
     if (dot != std::string::npos) {
@@ -499,7 +529,7 @@ std::string physical_check(const RingShearConfig& c, std::string& key) {
       key = p == &c.contact.ball_ball ? "contact.ball_ball.beta_n" : "contact.ball_wall.beta_n";
       return "damping ratio must be below 1 (critically damped contacts do not rebound)";
     }
-  return {};
+  return plausibility_check(c, key);
 }
 
 // ---------------------------------------------------------------- derived quantities

@@ -10,6 +10,8 @@
 
 #include "dem/checkpoint.hpp"
 #include "dem/diagnostics.hpp"
+#include "dem/hash.hpp"
+#include "dem/ringshear/cache_file.hpp"
 #include "dem/ringshear/config_toml.hpp"
 #include "dem/ringshear/provenance.hpp"
 #include "dem/servo.hpp"
@@ -73,6 +75,7 @@ ShearState unpack(const std::string& in) {
   get(&s.h, sizeof(ShearHeader));
   std::uint64_t ns = 0;
   get(&ns, sizeof ns);
+  if (ns > in.size() / sizeof(Sample)) throw DemError("shear checkpoint: state truncated");
   s.series.resize(ns);
   if (ns) get(s.series.data(), ns * sizeof(Sample));
   std::uint64_t np = 0;
@@ -82,6 +85,7 @@ ShearState unpack(const std::string& in) {
     std::uint64_t nr = 0;
     get(&g, sizeof g);
     get(&nr, sizeof nr);
+    if (nr > in.size() / sizeof(ProfileRow)) throw DemError("shear checkpoint: state truncated");
     std::vector<ProfileRow> rows(nr);
     if (nr) get(rows.data(), nr * sizeof(ProfileRow));
     s.profiles.emplace_back(g, std::move(rows));
@@ -206,7 +210,8 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
 
   const std::string hash = config_hash(cfg);
   write_file_atomic(dir + "/config.toml", to_toml(cfg));
-  auto write_status = [&](const std::string& status, const std::string& reason) {
+  auto write_status = [&](const std::string& status, const std::string& reason,
+                          const std::string& extra = "") {
     std::string s =
         "key,value\nstatus," + status + "\nreason," + reason + "\ncase_id," + id + "\nconfig_hash," + hash +
         "\nspecimen_key," + specimen_key(cfg) + "\ndeposit_key," + deposit_key(cfg) + "\ncommit," +
@@ -221,7 +226,8 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
         "\nshear_steps," + std::to_string(res.shear_steps) + "\nus_per_particle_step," +
         num(res.us_per_particle_step) + "\nlocal_damping_deposit," +
         num(cfg.preparation.deposit_local_damping) + "\nlocal_damping_preparation," +
-        num(cfg.preparation.local_damping) + "\nlocal_damping_shear," + num(cfg.loading.local_damping) + "\n";
+        num(cfg.preparation.local_damping) + "\nlocal_damping_shear," + num(cfg.loading.local_damping) +
+        "\n" + extra;
     write_file_atomic(dir + "/status.csv", s);
   };
   std::error_code ec;
@@ -232,21 +238,28 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
   World w;
   Cell cell;
   ShearState st;
-  try {
-    bool resume = false;
-    if (fs::exists(ckpt)) {
-      std::string user;
-      w = load_checkpoint(ckpt, &user);
-      st = unpack(user);
-      resume = hash == st.h.config_hash;
-      if (!resume) {
-        log("ignoring " + ckpt + ": it belongs to another configuration (" + st.h.config_hash + ")");
-        st = ShearState{};
-        w = World{};
-      }
-    }
+  // a shear checkpoint that does not load (truncated, bytes flipped, another format) is moved aside and
+  // the shear starts again from the specimen
+  bool resume = false;
+  if (auto saved = load_or_set_aside(ckpt, "shear checkpoint", nullptr, hooks,
+                                     [&](World& cw, const std::string& user) {
+                                       st = unpack(user);
+                                       st.h.config_hash[sizeof st.h.config_hash - 1] = '\0';
+                                       if (hash == st.h.config_hash) cell = cell_for(cw, cfg, st.h.top_z0);
+                                     })) {
+    resume = hash == st.h.config_hash;
     if (resume) {
-      cell = cell_for(w, cfg, st.h.top_z0);
+      w = std::move(*saved);
+    } else {
+      log("ignoring " + ckpt + ": it belongs to another configuration (" + st.h.config_hash + ")");
+    }
+  }
+  if (!resume) {
+    st = ShearState{};
+    cell = Cell{};
+  }
+  try {
+    if (resume) {
       res.prep = st.h.prep;
       res.resumed = true;
       log("resuming shear from " + ckpt +
@@ -369,12 +382,21 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
     return res;
   }
   res.metrics = compute_metrics(st.series, cfg.output.residual_window);
-  write_file_atomic(dir + "/timeseries.csv", series_csv(st.series));
+  const std::string series_text = series_csv(st.series), metrics_text = metrics_csv(res.metrics);
+  write_file_atomic(dir + "/timeseries.csv", series_text);
   fs::remove(dir + "/timeseries.partial.csv", ec);
   fs::remove(ckpt, ec);  // the finished case is its outputs
   res.status = "complete";
-  write_status("complete", "");
-  write_file_atomic(dir + "/metrics.csv", metrics_csv(res.metrics));
+  // checksums of the results (verified before a rerun trusts them; not part of the configuration)
+  auto fnv_hex = [](const std::string& text) {
+    char b[17];
+    std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(fnv1a(text)));
+    return std::string(b);
+  };
+  write_status(
+      "complete", "",
+      "timeseries_fnv1a," + fnv_hex(series_text) + "\nmetrics_fnv1a," + fnv_hex(metrics_text) + "\n");
+  write_file_atomic(dir + "/metrics.csv", metrics_text);
   log("complete: " + std::to_string(st.h.steps) + " shear steps, " + num(res.shear_wall_s) + " s wall, " +
       num(res.us_per_particle_step) + " us/particle-step");
   return res;

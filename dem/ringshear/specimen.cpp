@@ -11,6 +11,7 @@
 
 #include "dem/checkpoint.hpp"
 #include "dem/diagnostics.hpp"
+#include "dem/ringshear/cache_file.hpp"
 #include "dem/ringshear/config_toml.hpp"
 #include "dem/ringshear/measure.hpp"
 #include "dem/servo.hpp"
@@ -193,30 +194,43 @@ PreparedSpecimen prepare_specimen(const RingShearConfig& case_config, const std:
   fs::create_directories(cache_dir);
   const std::string spec_path = cache_dir + "/" + specimen_key(cfg) + ".specimen.ckpt";
   const std::string dep_path = cache_dir + "/" + deposit_key(cfg) + ".deposit.ckpt";
-  if (fs::exists(spec_path)) {
-    std::string user;
-    PreparedSpecimen p{load_checkpoint(spec_path, &user), {}, {}};
-    const Blob b = from_blob(user);
-    p.cell = cell_for(p.world, cfg, b.top_z0);
-    p.report = b.report;
-    p.report.from_cache = 2;
-    hooks.info("specimen reused from " + spec_path);
-    return p;
+  {
+    Blob b{};
+    Cell c;
+    if (auto cached = load_or_set_aside(spec_path, "cached specimen", nullptr, hooks,
+                                        [&](World& w, const std::string& user) {
+                                          b = from_blob(user);
+                                          c = cell_for(w, cfg, b.top_z0);
+                                        })) {
+      PreparedSpecimen p{std::move(*cached), c, b.report};
+      p.report.from_cache = 2;
+      hooks.info("specimen reused from " + spec_path);
+      return p;
+    }
   }
 
   PreparedSpecimen p;
   World& w = p.world;
   PrepReport& rep = p.report;
   std::int64_t steps = 0;
-  const bool had_deposit = fs::exists(dep_path);
+  bool had_deposit = fs::exists(dep_path);
   ensure_deposit(cfg, cache_dir, hooks);
   {
-    std::string user;
-    w = load_checkpoint(dep_path, &user);
-    const Blob b = from_blob(user);
+    Blob b{};
+    auto check = [&](World& dw, const std::string& user) {
+      b = from_blob(user);
+      p.cell = cell_for(dw, cfg, b.top_z0);
+    };
+    auto dep = load_or_set_aside(dep_path, "cached deposited bed", nullptr, hooks, check);
+    if (!dep) {  // damaged: moved aside, made again
+      had_deposit = false;
+      ensure_deposit(cfg, cache_dir, hooks);
+      dep = load_or_set_aside(dep_path, "deposited bed", nullptr, hooks, check);
+      if (!dep) throw DemError("the deposited bed " + dep_path + " was written but does not load");
+    }
+    w = std::move(*dep);
     rep = b.report;  // deposit time, wall time and steps: part of what this specimen cost
     rep.from_cache = had_deposit ? 1 : 0;
-    p.cell = cell_for(w, cfg, b.top_z0);
   }
   const double wall1 = omp_get_wtime();
   const double top_z0 = p.cell.top_z0;

@@ -8,7 +8,9 @@
 #include <sstream>
 
 #include "dem/checkpoint.hpp"
+#include "dem/scene/names.hpp"
 #include "dem/scene/toml_input.hpp"
+#include "dem/scene/work_limits.hpp"
 
 namespace dem::scene {
 
@@ -35,6 +37,9 @@ LinearParams read_params(TableReader t, double r_ref, bool wall) {
   p.beta_s = t.number("beta_s", 0.0);
   for (const char* k : {"mu", "mu_r", "beta_n", "beta_s"})
     t.require(!(t.number(k, 0.0) < 0.0), k, "must be >= 0");
+  for (const char* k : {"beta_n", "beta_s"})
+    t.require(t.number(k, 0.0) < 1.0, k,
+              "damping ratio must be below 1 (critically damped contacts do not rebound), as for a case");
   t.require(p.kn > 0.0, deform ? "emod_Pa" : "kn_N_per_m", "must be > 0");
   t.require(p.ks >= 0.0, "ks_N_per_m", "must be >= 0");
   t.finish();
@@ -50,6 +55,8 @@ Vec3 unit(TableReader& t, const std::string& key, const Vec3& def) {
 void read_wall(TableReader t, World& w) {
   Wall wall;
   wall.name = t.string("name", "wall" + std::to_string(w.walls.size()));
+  if (const std::string why = input::name_problem(wall.name); !why.empty())
+    t.require(false, "name", "wall name (a column of walls.csv) " + why);
   const std::string type = t.string("type", "");
   if (type == "plane") {
     wall.shape = PlaneWall{t.vec3("point_m", Vec3::Zero()), unit(t, "normal", Vec3::UnitZ())};
@@ -109,6 +116,15 @@ void read_lattice(TableReader t, World& w) {
   const double rho = t.number("density_kg_per_m3", 2600.0);
   t.require(a > 0.0, "cell_m", "must be > 0");
   t.require(n.size() == 3 && n[0] > 0 && n[1] > 0 && n[2] > 0, "cells", "expected [nx, ny, nz] > 0");
+  {
+    const double total = static_cast<double>(n[0]) * static_cast<double>(n[1]) * static_cast<double>(n[2]) *
+                         (kind == "fcc"   ? 4.0
+                          : kind == "bcc" ? 2.0
+                                          : 1.0);
+    const double limit = input::work_limits().scene_particles;
+    t.require(total + static_cast<double>(w.particles.size()) <= limit, "cells",
+              "the lattice has " + input::g3(total) + " particles" + input::limit_note(limit));
+  }
   t.require(r > 0.0, "radius_m", "must be > 0");
   std::vector<Vec3> basis;
   if (kind == "sc") {
@@ -145,6 +161,24 @@ void read_cloud(TableReader t, World& w) {
   t.require(r > 0.0, "radius_m", "must be > 0");
   t.require(spread >= 0.0 && spread < 1.0, "radius_spread", "must be in [0, 1)");
   t.require(((hi - lo).array() > 2.0 * r).all(), "box_max_m", "box must be larger than a particle");
+  {
+    // random sequential addition tests every placed particle: refuse what would hang
+    const double limit = input::work_limits().cloud_particles;
+    t.require(static_cast<double>(count) <= limit, "count",
+              "a random cloud of " + input::g3(static_cast<double>(count)) +
+                  " particles (placement is quadratic in the count; use a lattice for more)" +
+                  input::limit_note(limit));
+    const Vec3 box = hi - lo;
+    const double solid =
+        static_cast<double>(count) * 4.0 / 3.0 * kPi * r * r * r *
+        (1.0 + spread * spread);  // mean r^3 of radii uniform in r(1 +- s), as the cloud draws them
+    const double fraction = solid / (box.x() * box.y() * box.z());
+    t.require(
+        allow_overlap || fraction <= 0.5, "count",
+        "cannot place " + std::to_string(count) + " non-overlapping particles: they would fill " +
+            input::g3(fraction) +
+            " of the box (random sequential addition jams near 0.38); enlarge the box or allow_overlap");
+  }
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::vector<Vec3> placed;
@@ -180,7 +214,13 @@ Scene load_scene(const std::string& path) {
 
   auto sc = top.table("scene");
   if (!sc) throw input::InputError(path, 1, "scene", "missing [scene] table");
+  const bool named = sc->has("name");
   s.name = sc->string("name", std::filesystem::path(path).stem().string());
+  if (const std::string why = input::name_problem(s.name); !why.empty())
+    sc->require(false, "name",
+                named ? why
+                      : "the scene is named after the file, and \"" + s.name + "\" " + why +
+                            "; give [scene] name = \"...\"");
   s.duration = sc->required_number("duration_s");
   sc->require(s.duration > 0.0, "duration_s", "must be > 0");
   const double dt = sc->number("dt_s", 0.0);
@@ -192,6 +232,7 @@ Scene load_scene(const std::string& path) {
   sc->require(s.record_every >= 1, "record_every", "must be >= 1");
   for (auto id : sc->integers("record")) s.record.push_back(static_cast<Index>(id));
   w.neighbour.skin = sc->number("skin_m", 0.0);
+  sc->require(w.neighbour.skin >= 0.0, "skin_m", "must be >= 0 (0 = automatic)");
   w.neighbour.sort_particles = sc->boolean("sort_particles", true);
   w.fixed_particles = sc->boolean("fixed_particles", false);
   sc->finish();
@@ -218,6 +259,7 @@ Scene load_scene(const std::string& path) {
   for (auto& t : top.tables("event")) {
     Event e;
     e.time = t.required_number("time_s");
+    t.require(e.time >= 0.0, "time_s", "must be >= 0 (the scene starts at t = 0)");
     if (t.has("gravity_m_per_s2")) {
       e.set_gravity = true;
       e.gravity = t.vec3("gravity_m_per_s2", Vec3::Zero());
@@ -233,6 +275,8 @@ Scene load_scene(const std::string& path) {
     m.kind = t.string("kind", "restitution");
     t.require(m.kind == "restitution", "kind", "expected \"restitution\"");
     m.name = t.string("name", m.kind);
+    if (const std::string why = input::name_problem(m.name); !why.empty())
+      t.require(false, "name", "measure name (printed as name=value) " + why);
     m.particle = static_cast<Index>(t.integer("particle", 0));
     m.other = static_cast<Index>(t.integer("other", -1));
     m.axis = unit(t, "axis", Vec3::UnitZ());
@@ -259,6 +303,27 @@ Scene load_scene(const std::string& path) {
   for (Index id : s.record)
     if (id < 0 || id >= w.particles.size())
       throw input::InputError(path, 0, "scene.record", "no particle with id " + std::to_string(id));
+  {
+    // the work, before anything runs (a density of 1e-30 gives a timestep of 1e-23 s)
+    const auto lim = input::work_limits();
+    const double steps = s.duration / w.dt;
+    const double work = steps * static_cast<double>(w.particles.size());
+    const std::string estimate = "duration " + input::g3(s.duration) + " s / dt " + input::g3(w.dt) +
+                                 " s = " + input::g3(steps) + " steps x " +
+                                 std::to_string(w.particles.size()) + " particles";
+    if (!(steps <= lim.steps))
+      throw input::InputError(path, top.line_of("scene"), "scene.duration_s",
+                              "the scene would take " + input::g3(steps) + " timesteps (" + estimate + ")" +
+                                  input::limit_note(lim.steps));
+    if (!(work <= lim.particle_steps))
+      throw input::InputError(path, top.line_of("scene"), "scene.duration_s",
+                              "the scene would take " + input::g3(work) + " particle-steps (" + estimate +
+                                  ")" + input::limit_note(lim.particle_steps));
+    if (!(static_cast<double>(w.particles.size()) <= lim.scene_particles))
+      throw input::InputError(path, 0, "particle",
+                              "the scene has " + std::to_string(w.particles.size()) + " particles" +
+                                  input::limit_note(lim.scene_particles));
+  }
   return s;
 }
 

@@ -2,6 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "dem/scene/names.hpp"
 
 namespace dem::input {
 
@@ -12,7 +17,7 @@ std::string format_message(const std::string& file, int line, const std::string&
   if (line > 0) m += ":" + std::to_string(line);
   m += ": ";
   if (!key.empty()) m += key + ": ";
-  return m + what;
+  return printable(m + what);  // a hostile name or a binary file never reaches the terminal raw
 }
 
 std::size_t edit_distance(const std::string& a, const std::string& b) {
@@ -52,8 +57,20 @@ std::string closest_key(const std::string& key, const std::vector<std::string>& 
 }
 
 toml::table parse_file(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const auto st = fs::status(path, ec);
+  if (!fs::exists(st)) throw InputError(path, 0, "", "not found");
+  if (fs::is_directory(st)) throw InputError(path, 0, "", "is a directory; expected a TOML file");
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  if (in) ss << in.rdbuf();
+  if (!in) throw InputError(path, 0, "", "cannot be read (permission denied?)");
+  const std::string text = ss.str();
+  if (!is_text(text))
+    throw InputError(path, 0, "", "is not a text file (binary content); expected a TOML file");
   try {
-    return toml::parse_file(path);
+    return toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     const int line = static_cast<int>(e.source().begin.line);
     throw InputError(path, line, "", std::string("TOML syntax error: ") + std::string(e.description()));

@@ -7,9 +7,11 @@
 #include <filesystem>
 #include <iostream>
 
+#include "dem/scene/names.hpp"
 #include "dem/scene/scene.hpp"
 #include "dem/scene/toml_input.hpp"
 #include "dem/tools/bench.hpp"
+#include "dem/tools/cli_checks.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"dem: the ringshear DEM engine's command line (verification scenes, benchmark)"};
@@ -18,23 +20,26 @@ int main(int argc, char** argv) {
   std::string scene_file, out_dir;
   auto* scene = app.add_subcommand("scene", "run a verification scene described in TOML");
   scene->add_option("file", scene_file, "scene file (see tests/verification/README.md)")->required();
-  scene->add_option("--out", out_dir, "output directory (default runs/scenes/<scene name>)");
+  scene->add_option("--out", out_dir, "output directory (default runs/scenes/<scene name>)")
+      ->check(cli_checks::non_empty_path());
 
   dem::tools::BenchOptions bo;
   int threads = 0;
   auto* bench = app.add_subcommand("bench", "time the engine on a dense packing of 12880 spheres");
-  bench->add_option("--steps", bo.steps, "timed steps")->check(CLI::PositiveNumber);
+  bench->add_option("--steps", bo.steps, "timed steps")->check(cli_checks::at_least(1));
   bench->add_option("--settle-steps", bo.settle_steps, "untimed preparation steps")
-      ->check(CLI::NonNegativeNumber);
-  bench->add_option("--particles", bo.particles, "number of particles")->check(CLI::PositiveNumber);
-  bench->add_option("--skin", bo.skin_factor, "Verlet skin / radius (0 = default 0.3)");
-  bench->add_option("--threads", threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)");
+      ->check(cli_checks::at_least(0));
+  bench->add_option("--particles", bo.particles, "number of particles")->check(cli_checks::at_least(1));
+  bench->add_option("--skin", bo.skin_factor, "Verlet skin / radius (0 = default 0.3)")
+      ->check(cli_checks::non_negative());
+  bench->add_option("--threads", threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")
+      ->check(cli_checks::at_least(1));
   bench->add_option("--repeats", bo.repeats, "timed runs; the fastest is reported (default 1)")
-      ->check(CLI::PositiveNumber);
+      ->check(cli_checks::at_least(1));
   bench
       ->add_option("--compare-with", bo.compare_with,
                    "time 1 thread and this many threads alternately on the same packing; adds speedup=")
-      ->check(CLI::PositiveNumber);
+      ->check(cli_checks::at_least(1));
 
   CLI11_PARSE(app, argc, argv);
   if (threads > 0) omp_set_num_threads(threads);
@@ -57,7 +62,7 @@ int main(int argc, char** argv) {
       return 0;
     }
   } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
+    std::cerr << "error: " << dem::input::printable(e.what()) << "\n";
     return 2;
   }
   return 0;
