@@ -19,6 +19,7 @@
 #include "calibration/make_targets.hpp"
 #include "calibration/report.hpp"
 #include "dem/checkpoint.hpp"
+#include "dem/ringshear/plausibility.hpp"
 #include "dem/ringshear/provenance.hpp"
 #include "dem/scene/names.hpp"
 #include "dem/scene/toml_input.hpp"
@@ -55,9 +56,12 @@ int main(int argc, char** argv) {
   bool dry = false, quiet = false;
   std::string packing;
   study::RunOptions ro;
-  app.add_option("--target", targets, "targets CSV (format: targets/README.md)");
-  app.add_option("--base", base, "base case file (default sweeps/paper.toml)");
-  app.add_option("--config", config, "calibration TOML (see calibration/setup.hpp); flags override it");
+  app.add_option("--target", targets, "targets CSV (format: targets/README.md)")
+      ->check(cli_checks::existing_file());
+  app.add_option("--base", base, "base case file (default sweeps/paper.toml)")
+      ->check(cli_checks::existing_file());
+  app.add_option("--config", config, "calibration TOML (see calibration/setup.hpp); flags override it")
+      ->check(cli_checks::existing_file());
   app.add_option(
       "--free", frees,
       "free parameter key=lo:hi[:start] (repeatable; default mu=0.2:1.0 and mu_r=0:0.7 ball-ball)");
@@ -167,6 +171,8 @@ int main(int argc, char** argv) {
     if (app.count("--morris-trajectories")) s.morris_trajectories = trajectories;
     if (!packing.empty()) s.packing = packing;
     calib::finish_settings(s);
+    if (const std::string why = dem::ringshear::empty_case_file_problem(s.base_file); !why.empty())
+      throw dem::input::InputError(s.base_file, 0, "", why);
     calib::TargetSet ts = calib::read_targets(s.targets_file);  // before anything runs
 
     bool mpi = false;

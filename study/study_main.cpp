@@ -68,7 +68,7 @@ int main(int argc, char** argv) {
   study::RunOptions ro;
   bool dry = false, no_report = false;
   auto* run = app.add_subcommand("run", "run a case file or a sweep file");
-  run->add_option("file", file, "case or sweep file (TOML)")->required()->check(CLI::ExistingFile);
+  run->add_option("file", file, "case or sweep file (TOML)")->required()->check(cli_checks::existing_file());
   run->add_option("--set", sets,
                   "override a key in every case: --set loading.normal_stress_kPa=500 (repeatable)");
   run->add_option("--out", ro.out_root, "output root (default runs): results in OUT/<study>/<case-id>/")
@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> show_sets;
   auto* show = app.add_subcommand(
       "config", "print the resolved configuration of a case file (every key, defaults filled in)");
-  show->add_option("file", show_file, "case file (TOML)")->required()->check(CLI::ExistingFile);
+  show->add_option("file", show_file, "case file (TOML)")->required()->check(cli_checks::existing_file());
   show->add_option("--set", show_sets, "override a key (repeatable)");
   CLI11_PARSE(app, argc, argv);
 

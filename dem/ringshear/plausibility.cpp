@@ -57,10 +57,11 @@ std::string plausibility_check(const RingShearConfig& c, std::string& key) {
       c.loading.normal_stress * c.specimen.diameter * c.specimen.diameter / m.ball_ball.kn / r0;
   // (a mean overlap of half a radius puts the peak overlaps beyond a radius: balls pass through each other)
   if (!(overlap <= 0.5))
-    return fail("loading.normal_stress_kPa",
-                g3(c.loading.normal_stress * 1e-3) + " kPa presses the balls about " + g3(overlap) +
-                    " radii into each other (sigma_n d^2 / k_n, ball-ball; at most 0.5 is meaningful, Table 1 "
-                    "at 200 kPa gives 0.02): lower the stress or stiffen the contacts");
+    return fail(
+        "loading.normal_stress_kPa",
+        g3(c.loading.normal_stress * 1e-3) + " kPa presses the balls about " + g3(overlap) +
+            " radii into each other (sigma_n d^2 / k_n, ball-ball; at most 0.5 is meaningful, Table 1 "
+            "at 200 kPa gives 0.02): lower the stress or stiffen the contacts");
   if (gmax / c.output.checkpoint_strain > lim.checkpoints)
     return fail("output.checkpoint_strain",
                 g3(c.output.checkpoint_strain) + " writes " + g3(gmax / c.output.checkpoint_strain) +

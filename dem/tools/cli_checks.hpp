@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
 namespace cli_checks {
@@ -59,6 +60,19 @@ inline CLI::Validator non_empty_path() {
         return in.empty() ? std::string("must not be empty (give a folder, e.g. runs)") : std::string();
       },
       "PATH", "");
+}
+
+// an existing regular file: "not found" or "is a directory" otherwise
+inline CLI::Validator existing_file() {
+  return CLI::Validator(
+      [](std::string& in) -> std::string {
+        std::error_code ec;
+        const auto st = std::filesystem::status(in, ec);
+        if (!std::filesystem::exists(st)) return "not found: " + in;
+        if (std::filesystem::is_directory(st)) return in + " is a directory; expected a file";
+        return std::string();
+      },
+      "FILE", "");
 }
 
 }  // namespace cli_checks

@@ -19,7 +19,9 @@ int main(int argc, char** argv) {
 
   std::string scene_file, out_dir;
   auto* scene = app.add_subcommand("scene", "run a verification scene described in TOML");
-  scene->add_option("file", scene_file, "scene file (see tests/verification/README.md)")->required();
+  scene->add_option("file", scene_file, "scene file (see tests/verification/README.md)")
+      ->required()
+      ->check(cli_checks::existing_file());
   scene->add_option("--out", out_dir, "output directory (default runs/scenes/<scene name>)")
       ->check(cli_checks::non_empty_path());
 
