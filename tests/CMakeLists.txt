@@ -43,3 +43,12 @@ add_test(NAME calibration_synthetic_recovery
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/calibration/recovery.sh $<TARGET_FILE:study_cli>
                  $<TARGET_FILE:calibrate_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-recovery)
 set_tests_properties(calibration_synthetic_recovery PROPERTIES LABELS calibration RUN_SERIAL TRUE)
+
+# Hardening (issue 14): the bad-input corpus (every input refused before anything runs, with its
+# message), unit tests of the validators, and fault tests (corrupt results and checkpoints, a full disk).
+ringshear_add_tests(hardening study_runner study_lib)
+add_test(NAME hardening_bad_input_corpus
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hardening/corpus.sh $<TARGET_FILE:study_cli>
+                 $<TARGET_FILE:calibrate_cli> $<TARGET_FILE:dem_cli> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR}/test-corpus)
+set_tests_properties(hardening_bad_input_corpus PROPERTIES LABELS hardening ENVIRONMENT OMP_NUM_THREADS=1)
