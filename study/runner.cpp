@@ -1,6 +1,7 @@
 #include "study/runner.hpp"
 
 #include <omp.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -220,7 +221,7 @@ StudyOutcome run_study(const Plan& plan, const RunOptions& opt) {
   std::string cache_problem;
   try {
     fs::create_directories(cache);
-    const std::string probe = cache + "/.write-test";
+    const std::string probe = cache + "/.write-test." + std::to_string(::getpid());
     dem::write_file_atomic(probe, std::string(4096, '.'));
     fs::remove(probe);
   } catch (const std::exception& e) {

@@ -52,3 +52,20 @@ add_test(NAME hardening_bad_input_corpus
                  $<TARGET_FILE:calibrate_cli> $<TARGET_FILE:dem_cli> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_BINARY_DIR}/test-corpus)
 set_tests_properties(hardening_bad_input_corpus PROPERTIES LABELS hardening ENVIRONMENT OMP_NUM_THREADS=1)
+# Fault tests on one reference run (a fixture: one preparation, two short shears, ~35 s): corrupt
+# results and checkpoints, a second process, an unwritable cache, a calibration that fails throughout;
+# and a full disk on a tmpfs (root only: "Skipped" otherwise, with the reason).
+add_test(NAME hardening_reference_run
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hardening/reference.sh $<TARGET_FILE:study_cli> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR}/test-hardening)
+add_test(NAME hardening_faults
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hardening/faults.sh $<TARGET_FILE:study_cli>
+                 $<TARGET_FILE:calibrate_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-hardening)
+add_test(NAME hardening_disk_full
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hardening/disk_full.sh $<TARGET_FILE:study_cli> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR}/test-hardening)
+set_tests_properties(hardening_reference_run PROPERTIES FIXTURES_SETUP hardening_ref)
+set_tests_properties(hardening_faults hardening_disk_full PROPERTIES FIXTURES_REQUIRED hardening_ref)
+set_tests_properties(hardening_disk_full PROPERTIES SKIP_RETURN_CODE 77)
+set_tests_properties(hardening_reference_run hardening_faults hardening_disk_full PROPERTIES LABELS hardening
+                     ENVIRONMENT OMP_NUM_THREADS=1)
