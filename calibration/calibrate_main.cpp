@@ -141,6 +141,8 @@ int main(int argc, char** argv) {
 
     if (*rep) {
       const auto meta = study::read_key_values(rep_dir + "/calibration.csv");
+      if (const std::string why = dem::input::name_problem(meta.get("name")); !why.empty())
+        throw dem::input::InputError(rep_dir + "/calibration.csv", 0, "name", why);
       std::filesystem::create_directories(s.report_dir);
       const std::string report = s.report_dir + "/calibration-" + meta.get("name") + ".md";
       std::string warnings;
