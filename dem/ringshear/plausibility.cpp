@@ -35,7 +35,9 @@ WorkEstimate estimate_work(const RingShearConfig& c) {
   const double lower_t =
       std::min(10.0, (cloud_h + c.cell.flange_height + c.specimen.diameter) / c.preparation.platen_speed);
   const auto& p = c.preparation;
-  e.prep_steps = (p.deposit_max_time + lower_t + p.equilibrium_max_time + p.servo_max_time) / e.dt;
+  e.prep_steps = (p.deposit_max_time + lower_t + p.equilibrium_max_time + p.servo_max_time +
+                  p.final_equilibrium_max_time) /
+                 e.dt;
   const double omega = std::abs(c.omega());
   e.shear_steps = omega > 0.0 ? c.loading.shear_strain_max * e.h0 / (c.mean_radius() * omega * e.dt)
                               : std::numeric_limits<double>::infinity();
