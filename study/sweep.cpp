@@ -1,6 +1,7 @@
 #include "study/sweep.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -50,8 +51,12 @@ std::string plain(const std::string& v) {
   return s;
 }
 
-std::string sanitize(const std::string& s) {
-  return dem::input::suggest_name(s);  // [A-Za-z0-9._-], no ".."
+// [A-Za-z0-9._-], no ".."; not shortened (a too long id is an error that says so)
+std::string sanitize(std::string s) {
+  for (char& c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '_')) c = '_';
+  for (std::size_t k; (k = s.find("..")) != std::string::npos;) s.replace(k, 2, "_");
+  return s;
 }
 
 // The value of an axis entry for duplicate detection: numbers by value (200 and 200.0 are the same).
