@@ -55,6 +55,33 @@ add_test(NAME calibration_synthetic_recovery
                  $<TARGET_FILE:calibrate_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-recovery)
 set_tests_properties(calibration_synthetic_recovery PROPERTIES LABELS calibration-pipeline RUN_SERIAL TRUE)
 
+
+# Hardening (issue 14): the bad-input corpus (every input refused before anything runs, with its
+# message), unit tests of the validators, and fault tests (corrupt results and checkpoints, a full disk).
+ringshear_add_tests(hardening study_runner study_lib)
+add_test(NAME hardening_bad_input_corpus
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hardening/corpus.sh $<TARGET_FILE:study_cli>
+                 $<TARGET_FILE:calibrate_cli> $<TARGET_FILE:dem_cli> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR}/test-corpus)
+set_tests_properties(hardening_bad_input_corpus PROPERTIES LABELS hardening ENVIRONMENT OMP_NUM_THREADS=1)
+# Fault tests on one reference run (a fixture: one preparation, two short shears, ~35 s): corrupt
+# results and checkpoints, a second process, an unwritable cache, a calibration that fails throughout;
+# and a full disk on a tmpfs (root only: "Skipped" otherwise, with the reason).
+add_test(NAME hardening_reference_run
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hardening/reference.sh $<TARGET_FILE:study_cli> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR}/test-hardening)
+add_test(NAME hardening_faults
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hardening/faults.sh $<TARGET_FILE:study_cli>
+                 $<TARGET_FILE:calibrate_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-hardening)
+add_test(NAME hardening_disk_full
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hardening/disk_full.sh $<TARGET_FILE:study_cli> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR}/test-hardening)
+set_tests_properties(hardening_reference_run PROPERTIES FIXTURES_SETUP hardening_ref)
+set_tests_properties(hardening_faults hardening_disk_full PROPERTIES FIXTURES_REQUIRED hardening_ref)
+set_tests_properties(hardening_disk_full PROPERTIES SKIP_RETURN_CODE 77)
+set_tests_properties(hardening_reference_run hardening_faults hardening_disk_full PROPERTIES LABELS hardening-pipeline
+                     ENVIRONMENT OMP_NUM_THREADS=1)
+
 # Each layer includes only the layers it links (tests/layering.sh).
 add_test(NAME layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layering.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(layering PROPERTIES LABELS build)

@@ -14,6 +14,6 @@ std::string find_on_path(const std::string& name);  // "" when not found
 bool run_gnuplot(const std::string& gnuplot, const std::string& svg,
                  const std::function<std::string(const std::string&)>& script, std::string& error);
 
-std::string gnuplot_quote(const std::string& s);  // '...' with '' for '
+std::string gnuplot_quote(const std::string& s);  // '...' with '' for ', control characters as spaces
 
 }  // namespace common

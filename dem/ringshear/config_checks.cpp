@@ -4,6 +4,7 @@
 
 #include "dem/contact_params.hpp"
 #include "dem/ringshear/config_toml.hpp"
+#include "dem/ringshear/plausibility.hpp"
 
 namespace dem::ringshear {
 
@@ -49,7 +50,7 @@ std::string physical_check(const RingShearConfig& c, std::string& key) {
       key = p == &c.contact.ball_ball ? "contact.ball_ball.beta_n" : "contact.ball_wall.beta_n";
       return "damping ratio must be below 1 (critically damped contacts do not rebound)";
     }
-  return {};
+  return plausibility_check(c, key);
 }
 
 }  // namespace dem::ringshear
