@@ -26,10 +26,14 @@ check "$(ls dem/*.cpp dem/*.hpp)" "$engine|$common"
 check "$(ls dem/scene/*.cpp dem/scene/*.hpp)" "$engine|$common|^dem/scene/"
 check "$(ls dem/ringshear/*.cpp dem/ringshear/*.hpp)" "$engine|$common|^dem/ringshear/|^ringshear_commit\.h$"
 check "$(ls dem/tools/*.cpp dem/tools/*.hpp)" "$engine|$common|^dem/scene/|^dem/tools/"
-check "$(ls study/*.cpp study/*.hpp)" "$engine|$common|^dem/ringshear/|^study/"
+# the commands' main files also share the header-only CLI11 range checks of dem/tools/cli_checks.hpp
+cli='^dem/tools/cli_checks\.hpp$'
+check "$(ls study/*.cpp study/*.hpp | grep -v '_main\.cpp$')" "$engine|$common|^dem/ringshear/|^study/"
+check "study/study_main.cpp" "$engine|$common|^dem/ringshear/|^study/|$cli"
 math='^calibration/(optimizer|morris|sensitivity)\.hpp$'
 check "$(ls calibration/{optimizer,morris,sensitivity}.{cpp,hpp})" "$math"
-check "$(ls calibration/*.cpp calibration/*.hpp)" "$engine|$common|^dem/ringshear/|^study/|^calibration/"
+check "$(ls calibration/*.cpp calibration/*.hpp | grep -v '_main\.cpp$')" "$engine|$common|^dem/ringshear/|^study/|^calibration/"
+check "calibration/calibrate_main.cpp" "$engine|$common|^dem/ringshear/|^study/|^calibration/|$cli"
 # the engine's own headers name no client layer, and the two checks above can fail:
 if [[ "dem/ringshear/config.hpp" =~ $engine ]] || ! [[ "dem/world.hpp" =~ $engine ]]; then
   echo "layering: the engine pattern is wrong"

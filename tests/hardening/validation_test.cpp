@@ -13,6 +13,7 @@
 #include "dem/checkpoint.hpp"
 #include "dem/common/names.hpp"
 #include "dem/common/toml_input.hpp"
+#include "dem/common/gnuplot.hpp"
 #include "dem/ringshear/cache_file.hpp"
 #include "dem/ringshear/config_toml.hpp"
 #include "dem/ringshear/plausibility.hpp"

@@ -1,10 +1,10 @@
 // The whole ring-shear pipeline (cloud, deposit, top platen, equilibration, servo, shear, measurements)
 // bitwise identical on 1 and 2 OpenMP threads. The smoke cell with 1100 balls: above the 1024 balls
 // below which dem/world.cpp steps on one thread (kParallelMin), so the thread teams really split the
-// work; every phase cut short so that both runs take seconds (about 10 s on 2 idle cores). Compared byte for
-// byte: timeseries.csv (every sample column written to 17 significant digits), metrics.csv and profile.csv.
-// The run is checked to be non-trivial (contacts, a loaded servo, a sheared specimen), so the comparison can
-// fail.
+// work; every phase cut short so that both runs take seconds (55 s for both on a loaded 2-core machine, 35 s
+// of CPU). Compared byte for byte: timeseries.csv (every sample column written to 17 significant digits),
+// metrics.csv and profile.csv. The run is checked to be non-trivial (contacts, a loaded servo, a sheared
+// specimen), so the comparison can fail.
 #include <omp.h>
 #include <unistd.h>
 
@@ -30,7 +30,7 @@ std::string slurp(const std::string& p) {
 
 RingShearConfig short_1100_ball_case() {
   // a wider annulus (80/30 mm) so that the cloud is thin and settles in 0.04 s; a light load (20 kPa)
-  // that the short servo phase can reach
+  // that the short servo phase can reach; each equilibration cut to 2 ms
   const Overrides o = parse_overrides({
       "specimen.particles=1100",
       "cell.outer_diameter_mm=80.0",
@@ -39,6 +39,7 @@ RingShearConfig short_1100_ball_case() {
       "preparation.platen_speed_mm_per_s=500",
       "preparation.equilibrium_max_time_s=0.002",
       "preparation.servo_max_time_s=0.004",
+      "preparation.final_equilibrium_max_time_s=0.002",
       "servo.max_speed_mm_per_s=200",
       "loading.normal_stress_kPa=20",
       "loading.shear_strain_max=0.006",
@@ -81,7 +82,7 @@ TEST_CASE("ring-shear pipeline on 1100 balls: 1 and 2 threads give identical out
   CHECK(one.shear_steps > 1000);
   const Sample& last = one.series.back();
   CHECK(last.shear_strain >= 0.006);
-  // measured once: cn 1.89, sigma_n 12.7 kPa, q 1.38 kPa at gamma 0.006 after 1528 shear steps
+  // measured at gamma 0.006 (prep-3, 1494 shear steps): cn 2.03, sigma_n 13.5 kPa, q 20.6 kPa
   CHECK(last.cn > 1.0);           // a contact network, not a gas
   CHECK(last.sigma_n_kPa > 5.0);  // the top platen carries load
   CHECK(last.q_kPa > 0.5);
