@@ -1,10 +1,10 @@
 // The whole ring-shear pipeline (cloud, deposit, top platen, equilibration, servo, shear, measurements)
 // bitwise identical on 1 and 2 OpenMP threads. The smoke cell with 1100 balls: above the 1024 balls
 // below which dem/world.cpp steps on one thread (kParallelMin), so the thread teams really split the
-// work; every phase cut short so that both runs take seconds (55 s for both on a loaded 2-core machine, 35 s
-// of CPU). Compared byte for byte: timeseries.csv (every sample column written to 17 significant digits),
-// metrics.csv and profile.csv. The run is checked to be non-trivial (contacts, a loaded servo, a sheared
-// specimen), so the comparison can fail.
+// work; every phase cut short: both runs together take 35-48 s of CPU (55-75 s of wall time on a
+// loaded 2-core machine). Compared byte for byte: timeseries.csv (every sample column written to 17
+// significant digits), metrics.csv and profile.csv. The run is checked to be non-trivial (contacts, a loaded
+// servo, a sheared specimen), so the comparison can fail.
 #include <omp.h>
 #include <unistd.h>
 
