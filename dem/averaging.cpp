@@ -57,14 +57,16 @@ StressSums contact_stress_sums(const World& w, const StressOptions& opt) {
   for_each_active_contact(
       w,
       [&](Index i, Index j, Index p) {
-        const Vec3 l = P.x[j] - P.x[i];    // body 1 = i, body 2 = j
-        const Vec3 f = -nb.pair_force[p];  // force on j by i
+        const Vec3 l =
+            image_position(w, j, nb.pair_image[p]) - P.x[i];  // body 1 = i, body 2 = j (or its image)
+        const Vec3 f = -nb.pair_force[p];                     // force on j by i
         const double ln = l.norm();
         const Vec3 point = P.x[i] + l * (P.radius[i] / (P.radius[i] + P.radius[j])) * (ln > 0 ? 1.0 : 0.0);
         add(out.ball_ball, f, P.x[i], l, point);
       },
       [&](Index i, Index, Index q) {
-        add(out.walls, -nb.wall_force[q], P.x[i], nb.wall_point[q] - P.x[i], nb.wall_point[q]);
+        const Vec3 xi = image_position(w, i, nb.wall_image[q]);  // the ball's image touching the wall
+        add(out.walls, -nb.wall_force[q], xi, nb.wall_point[q] - xi, nb.wall_point[q]);
       });
   return out;
 }

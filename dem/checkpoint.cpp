@@ -78,6 +78,7 @@ void write_world(Writer& o, const World& w) {
   o.pod(w.model);
   o.pod(w.neighbour);
   o.pod(w.fixed_particles);
+  o.pod(w.periodic);
   const Particles& P = w.particles;
   o.vec(P.x);
   o.vec(P.v);
@@ -112,6 +113,7 @@ void write_world(Writer& o, const World& w) {
   o.vec(nb.pair_force);
   o.vec(nb.pair_torque_i);
   o.vec(nb.pair_torque_j);
+  o.vec(nb.pair_image);
   o.vec(nb.wall_start);
   o.vec(nb.wall_id);
   o.vec(nb.wall_hist);
@@ -119,6 +121,7 @@ void write_world(Writer& o, const World& w) {
   o.vec(nb.wall_force);
   o.vec(nb.wall_point);
   o.vec(nb.wall_torque);
+  o.vec(nb.wall_image);
   o.vec(nb.x_ref);
   o.vec(nb.wall_offset_ref);
   o.vec(nb.wall_angle_ref);
@@ -149,6 +152,7 @@ void read_world(Reader& r, World& w) {
   r.pod(w.model);
   r.pod(w.neighbour);
   r.pod(w.fixed_particles);
+  r.pod(w.periodic);
   Particles& P = w.particles;
   r.vec(P.x);
   r.vec(P.v);
@@ -186,6 +190,7 @@ void read_world(Reader& r, World& w) {
   r.vec(nb.pair_force);
   r.vec(nb.pair_torque_i);
   r.vec(nb.pair_torque_j);
+  r.vec(nb.pair_image);
   r.vec(nb.wall_start);
   r.vec(nb.wall_id);
   r.vec(nb.wall_hist);
@@ -193,6 +198,7 @@ void read_world(Reader& r, World& w) {
   r.vec(nb.wall_force);
   r.vec(nb.wall_point);
   r.vec(nb.wall_torque);
+  r.vec(nb.wall_image);
   r.vec(nb.x_ref);
   r.vec(nb.wall_offset_ref);
   r.vec(nb.wall_angle_ref);

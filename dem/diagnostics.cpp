@@ -40,12 +40,13 @@ double max_overlap_ratio(const World& w) {
   if (!nb.valid) return 0.0;
   for_each_active_contact(
       w,
-      [&](Index i, Index j, Index) {
-        const double delta = P.radius[i] + P.radius[j] - (P.x[i] - P.x[j]).norm();
+      [&](Index i, Index j, Index p) {
+        const double delta =
+            P.radius[i] + P.radius[j] - (P.x[i] - image_position(w, j, nb.pair_image[p])).norm();
         m = std::max(m, delta / std::min(P.radius[i], P.radius[j]));
       },
       [&](Index i, Index, Index q) {
-        const double delta = P.radius[i] - (P.x[i] - nb.wall_point[q]).norm();
+        const double delta = P.radius[i] - (image_position(w, i, nb.wall_image[q]) - nb.wall_point[q]).norm();
         m = std::max(m, delta / P.radius[i]);
       });
   return m;

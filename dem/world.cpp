@@ -41,6 +41,7 @@ struct Keyed {
   std::uint64_t key;
   ContactHistory h;
   Index body_i_id;
+  std::int8_t image;  // the pair's (or wall contact's) periodic image shift when it was stored
 };
 
 const Keyed* find_history(const std::vector<Keyed>& v, std::uint64_t key) {
@@ -53,6 +54,41 @@ const Keyed* find_history(const std::vector<Keyed>& v, std::uint64_t key) {
 ContactHistory history_for(const Keyed& k, Index body_i_id) {
   if (k.body_i_id == body_i_id) return k.h;
   return ContactHistory{-k.h.fs, -k.h.mr};
+}
+
+ContactHistory rotated(const ContactHistory& h, const Mat3& r) {
+  return ContactHistory{r * h.fs, r * h.mr};
+}
+
+// Rotations by -2 .. +2 sector angles (identity when not periodic), index k + 2.
+using ImageRotations = std::array<Mat3, 5>;
+ImageRotations image_rotations(const RotationalPeriodic& per) {
+  ImageRotations r;
+  for (int k = -2; k <= 2; ++k) r[k + 2] = per.enabled ? per.rotation(k) : Mat3::Identity();
+  return r;
+}
+const Mat3& rot(const ImageRotations& r, int k) {
+  return r[static_cast<std::size_t>(k + 2)];
+}
+
+// Walls that the periodic rotation maps onto themselves exist all around the axis and are only ever
+// contacted directly; the others (boxes, planes not normal to the axis, off-axis shapes) are contacted by
+// the images of the balls near the faces too.
+bool invariant_under(const Wall& wall, const RotationalPeriodic& per) {
+  auto parallel = [&](const Vec3& dir) {
+    return std::abs(std::abs(dir.normalized().dot(per.axis)) - 1.0) < 1e-12;
+  };
+  auto along_axis = [&](const Vec3& d) { return (d - d.dot(per.axis) * per.axis).norm() < 1e-12; };
+  auto on_axis = [&](const Vec3& p) { return along_axis(p - per.axis_point); };
+  const bool motion_ok = along_axis(wall.offset) && along_axis(wall.motion.velocity) &&
+                         ((wall.motion.omega == 0.0 && wall.angle == 0.0) ||
+                          (parallel(wall.motion.axis) && on_axis(wall.motion.axis_point)));
+  if (!motion_ok) return false;
+  if (const auto* a = std::get_if<AnnularPlate>(&wall.shape))
+    return parallel(a->normal) && on_axis(a->center);
+  if (const auto* c = std::get_if<CylinderWall>(&wall.shape)) return parallel(c->axis) && on_axis(c->base);
+  if (const auto* pl = std::get_if<PlaneWall>(&wall.shape)) return parallel(pl->normal);
+  return false;
 }
 
 bool finite(const Vec3& a) {
@@ -123,19 +159,52 @@ OldHistories histories_by_key(const World& w) {
   OldHistories old;
   if (static_cast<Index>(nb.row_start.size()) == n + 1 && static_cast<Index>(nb.wall_start.size()) == n + 1 &&
       nb.pair_active.size() == nb.pair_j.size() && nb.wall_active.size() == nb.wall_id.size()) {
+    const bool pimg = nb.pair_image.size() == nb.pair_j.size(),
+               wimg = nb.wall_image.size() == nb.wall_id.size();
     for (Index i = 0; i < n; ++i) {
       for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p)
         if (nb.pair_active[p])
-          old.pairs.push_back({pair_key(P.id[i], P.id[nb.pair_j[p]]), nb.pair_hist[p], P.id[i]});
+          old.pairs.push_back({pair_key(P.id[i], P.id[nb.pair_j[p]]), nb.pair_hist[p], P.id[i],
+                               pimg ? nb.pair_image[p] : std::int8_t{0}});
       for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q)
         if (nb.wall_active[q])
-          old.walls.push_back({wall_key(P.id[i], nb.wall_id[q]), nb.wall_hist[q], P.id[i]});
+          old.walls.push_back({wall_key(P.id[i], nb.wall_id[q]), nb.wall_hist[q], P.id[i],
+                               wimg ? nb.wall_image[q] : std::int8_t{0}});
     }
     auto by_key = [](const Keyed& a, const Keyed& b) { return a.key < b.key; };
     std::sort(old.pairs.begin(), old.pairs.end(), by_key);
     std::sort(old.walls.begin(), old.walls.end(), by_key);
   }
   return old;
+}
+
+// Periodic sector: every particle moved into the sector by whole sector angles (position, velocity, spin,
+// last force and torque rotated); returns the shift of each persistent id (empty when not periodic).
+std::vector<std::int8_t> wrap_into_sector(World& w, const ImageRotations& R) {
+  const RotationalPeriodic& per = w.periodic;
+  if (!per.enabled) return {};
+  Particles& P = w.particles;
+  const Index n = P.size();
+  Index max_id = 0;
+  for (Index i = 0; i < n; ++i) max_id = std::max(max_id, P.id[i]);
+  std::vector<std::int8_t> wrap_of_id(static_cast<std::size_t>(max_id) + 1, 0);
+  for (Index i = 0; i < n; ++i) {
+    const int k = per.wrap_shift(P.x[i]);
+    if (k == 0) continue;
+    if (k < -1 || k > 1)
+      throw DemError("periodic sector: particle " + std::to_string(P.id[i]) + " at (" +
+                     std::to_string(P.x[i].x()) + ", " + std::to_string(P.x[i].y()) + ", " +
+                     std::to_string(P.x[i].z()) + ") m is more than one sector angle outside the sector (" +
+                     std::to_string(k) + " sector angles)");
+    const Mat3& m = rot(R, k);
+    P.x[i] = per.rotate_point(m, P.x[i]);
+    P.v[i] = m * P.v[i];
+    P.w[i] = m * P.w[i];
+    P.f[i] = m * P.f[i];
+    P.t[i] = m * P.t[i];
+    wrap_of_id[static_cast<std::size_t>(P.id[i])] = static_cast<std::int8_t>(k);
+  }
+  return wrap_of_id;
 }
 
 // Uniform cell grid over the particles' bounding box; cells of at least one interaction range (2 r_max +
@@ -146,7 +215,13 @@ struct CellGrid {
   std::array<std::int64_t, 3> dims{};
   std::vector<std::size_t> cell_of;  // (n) cell of each slot
   std::vector<Index> cell_begin;     // (cells + 1) CSR over cells
-  std::vector<Index> order;          // (n) slots ordered by cell
+  std::vector<Index> order;          // (n + images) points ordered by cell: slot k < n, image n + m
+  // periodic images of the particles near the faces (add_images): a particle within one interaction range
+  // of face A is seen across face B as R^+1 x, and the other way round
+  std::vector<std::int8_t> near;  // (n) bit 1: near face A, bit 2: near face B
+  std::vector<Vec3> img_x;
+  std::vector<Index> img_slot;
+  std::vector<std::int8_t> img_shift;
 
   std::int64_t coord(const Vec3& x, int a) const {
     return std::clamp(static_cast<std::int64_t>((x[a] - lo[a]) / cell), std::int64_t{0}, dims[a] - 1);
@@ -156,8 +231,29 @@ struct CellGrid {
   }
 };
 
-// Sets the skin and bins the particles into the grid.
-CellGrid build_cell_grid(World& w) {
+// The periodic images of the particles near the faces (reach: one interaction range, 2 r_max + skin).
+void find_images(const World& w, const ImageRotations& R, double reach, CellGrid& g) {
+  const Particles& P = w.particles;
+  const RotationalPeriodic& per = w.periodic;
+  const Index n = P.size();
+  g.near.assign(n, 0);
+  g.img_x.clear();
+  g.img_slot.clear();
+  g.img_shift.clear();
+  for (Index i = 0; i < n; ++i) {
+    g.near[i] = static_cast<std::int8_t>((per.distance_face_a(P.x[i]) < reach ? 1 : 0) |
+                                         (per.distance_face_b(P.x[i]) < reach ? 2 : 0));
+    for (const int k : {1, -1})
+      if (g.near[i] & (k == 1 ? 1 : 2)) {
+        g.img_x.push_back(per.rotate_point(rot(R, k), P.x[i]));
+        g.img_slot.push_back(i);
+        g.img_shift.push_back(static_cast<std::int8_t>(k));
+      }
+  }
+}
+
+// Sets the skin and bins the particles into the grid (periodic: a grid that also covers the images).
+CellGrid build_cell_grid(World& w, const ImageRotations& R) {
   const Particles& P = w.particles;
   const Index n = P.size();
   double r_min = 1e300, r_max = 0.0;
@@ -174,11 +270,19 @@ CellGrid build_cell_grid(World& w) {
   }
   w.nb.skin = w.neighbour.skin > 0.0 ? w.neighbour.skin : 0.3 * r_min;
   CellGrid g;
+  if (w.periodic.enabled) {
+    find_images(w, R, 2.0 * r_max + w.nb.skin, g);
+    for (const Vec3& x : g.img_x) {
+      lo = lo.cwiseMin(x);
+      hi = hi.cwiseMax(x);
+    }
+  }
+  const auto n_points = static_cast<std::int64_t>(n) + static_cast<std::int64_t>(g.img_x.size());
   g.lo = lo;
   g.cell = 2.0 * r_max + w.nb.skin;
   for (;;) {
     for (int a = 0; a < 3; ++a) g.dims[a] = static_cast<std::int64_t>((hi[a] - lo[a]) / g.cell) + 1;
-    if (g.dims[0] * g.dims[1] * g.dims[2] <= 8 * static_cast<std::int64_t>(n) + 64) break;
+    if (g.dims[0] * g.dims[1] * g.dims[2] <= 8 * n_points + 64) break;
     g.cell *= 1.5;  // a few far-flung particles must not explode the grid
   }
   const auto ncell = static_cast<std::size_t>(g.dims[0] * g.dims[1] * g.dims[2]);
@@ -205,6 +309,29 @@ void sort_by_cell(Particles& P, CellGrid& g) {
   for (Index k = 0; k < n; ++k) g.order[k] = k;
 }
 
+// Periodic: the images (of the particles' current slots) binned into the grid after the particles, so
+// that order lists points n + m for image m.
+void bin_images(const World& w, const ImageRotations& R, CellGrid& g) {
+  const Particles& P = w.particles;
+  const Index n = P.size();
+  double r_max = 0.0;
+  for (Index i = 0; i < n; ++i) r_max = std::max(r_max, P.radius[i]);
+  find_images(w, R, 2.0 * r_max + w.nb.skin, g);  // slots may have moved in the sort
+  const Index m = static_cast<Index>(g.img_x.size());
+  const std::size_t ncell = g.cell_begin.size() - 1;
+  std::vector<std::size_t> cell_of(static_cast<std::size_t>(n + m));
+  std::fill(g.cell_begin.begin(), g.cell_begin.end(), 0);
+  for (Index k = 0; k < n + m; ++k) {
+    const Vec3& x = k < n ? P.x[k] : g.img_x[k - n];
+    cell_of[k] = g.index(g.coord(x, 0), g.coord(x, 1), g.coord(x, 2));
+    ++g.cell_begin[cell_of[k] + 1];
+  }
+  for (std::size_t c = 0; c < ncell; ++c) g.cell_begin[c + 1] += g.cell_begin[c];
+  g.order.resize(static_cast<std::size_t>(n + m));
+  std::vector<Index> fill(g.cell_begin.begin(), g.cell_begin.end() - 1);
+  for (Index k = 0; k < n + m; ++k) g.order[fill[cell_of[k]]++] = k;
+}
+
 // Ball-ball half list: count pass, then fill pass, both parallel over rows; each row sorted.
 void build_pair_list(World& w, const CellGrid& g) {
   const Particles& P = w.particles;
@@ -219,10 +346,12 @@ void build_pair_list(World& w, const CellGrid& g) {
         for (std::int64_t x = std::max<std::int64_t>(cx - 1, 0); x <= std::min(cx + 1, g.dims[0] - 1); ++x) {
           const std::size_t c = g.index(x, y, z);
           for (Index k = g.cell_begin[c]; k < g.cell_begin[c + 1]; ++k) {
-            const Index j = g.order[k];
+            const Index pt = g.order[k];
+            const Index j = pt < n ? pt : g.img_slot[pt - n];  // a particle, or an image of one
             if (j <= i) continue;
             const double cut = P.radius[i] + P.radius[j] + skin;
-            if ((P.x[j] - xi).squaredNorm() < cut * cut) fn(j);
+            const Vec3& xj = pt < n ? P.x[j] : g.img_x[pt - n];
+            if ((xj - xi).squaredNorm() < cut * cut) fn(j, pt < n ? std::int8_t{0} : g.img_shift[pt - n]);
           }
         }
   };
@@ -230,17 +359,29 @@ void build_pair_list(World& w, const CellGrid& g) {
 #pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
   for (Index i = 0; i < n; ++i) {
     Index c = 0;
-    for_each_neighbour(i, [&](Index) { ++c; });
+    for_each_neighbour(i, [&](Index, std::int8_t) { ++c; });
     nb.row_start[i + 1] = c;
   }
   for (Index i = 0; i < n; ++i) nb.row_start[i + 1] += nb.row_start[i];
   nb.pair_j.resize(nb.row_start[n]);
+  nb.pair_image.assign(nb.row_start[n], 0);
+  const bool periodic = w.periodic.enabled;
 #pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
   for (Index i = 0; i < n; ++i) {
     Index p = nb.row_start[i];
-    for_each_neighbour(i, [&](Index j) { nb.pair_j[p++] = j; });
-    // fixed order within a row, independent of the cell traversal
-    std::sort(nb.pair_j.begin() + nb.row_start[i], nb.pair_j.begin() + nb.row_start[i + 1]);
+    if (!periodic) {
+      for_each_neighbour(i, [&](Index j, std::int8_t) { nb.pair_j[p++] = j; });
+      // fixed order within a row, independent of the cell traversal
+      std::sort(nb.pair_j.begin() + nb.row_start[i], nb.pair_j.begin() + nb.row_start[i + 1]);
+    } else {
+      std::vector<std::pair<Index, std::int8_t>> row;  // (j, image), in a fixed order
+      for_each_neighbour(i, [&](Index j, std::int8_t s) { row.emplace_back(j, s); });
+      std::sort(row.begin(), row.end());
+      for (const auto& [j, s] : row) {
+        nb.pair_image[p] = s;
+        nb.pair_j[p++] = j;
+      }
+    }
   }
 }
 
@@ -256,33 +397,57 @@ void build_transpose(NeighbourData& nb, Index n) {
     for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p) nb.col_pair[fill[nb.pair_j[p]]++] = p;
 }
 
-// Ball-wall candidates per particle (count pass, then fill pass), walls in index order.
-void build_wall_candidates(World& w) {
+// Ball-wall candidates per particle (count pass, then fill pass), walls in index order: every wall
+// directly; periodic: the walls that the rotation does not map onto themselves also through the images
+// of the balls near the faces.
+void build_wall_candidates(World& w, const CellGrid& g, const ImageRotations& R) {
   const Particles& P = w.particles;
   NeighbourData& nb = w.nb;
   const Index n = P.size();
   const double skin = nb.skin;
   const Index nwall = static_cast<Index>(w.walls.size());
+  const RotationalPeriodic& per = w.periodic;
+  std::vector<std::uint8_t> variant(static_cast<std::size_t>(nwall), 0);
+  if (per.enabled)
+    for (Index k = 0; k < nwall; ++k) variant[k] = !invariant_under(w.walls[k], per);
+  auto for_each_wall = [&](Index i, auto&& fn) {
+    for (Index k = 0; k < nwall; ++k) {
+      if (wall_contact(w.walls[k], P.x[i], P.radius[i], skin)) fn(k, std::int8_t{0});
+      if (per.enabled && variant[k] && g.near[i])
+        for (const int s : {1, -1})
+          if ((g.near[i] & (s == 1 ? 1 : 2)) &&
+              wall_contact(w.walls[k], per.rotate_point(rot(R, s), P.x[i]), P.radius[i], skin))
+            fn(k, static_cast<std::int8_t>(s));
+    }
+  };
   nb.wall_start.assign(n + 1, 0);
 #pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
   for (Index i = 0; i < n; ++i) {
     Index c = 0;
-    for (Index k = 0; k < nwall; ++k)
-      if (wall_contact(w.walls[k], P.x[i], P.radius[i], skin)) ++c;
+    for_each_wall(i, [&](Index, std::int8_t) { ++c; });
     nb.wall_start[i + 1] = c;
   }
   for (Index i = 0; i < n; ++i) nb.wall_start[i + 1] += nb.wall_start[i];
   nb.wall_id.resize(nb.wall_start[n]);
+  nb.wall_image.assign(nb.wall_start[n], 0);
 #pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
   for (Index i = 0; i < n; ++i) {
     Index q = nb.wall_start[i];
-    for (Index k = 0; k < nwall; ++k)
-      if (wall_contact(w.walls[k], P.x[i], P.radius[i], skin)) nb.wall_id[q++] = k;
+    for_each_wall(i, [&](Index k, std::int8_t s) {
+      nb.wall_image[q] = s;
+      nb.wall_id[q++] = k;
+    });
   }
 }
 
-// Fresh per-contact slots; the histories of contacts that were active carry over by key.
-void carry_histories(World& w, const OldHistories& old) {
+// Fresh per-contact slots; the histories of contacts that were active carry over by key. Periodic: a pair's
+// history was evaluated in the frame of its old body i before the wraps, the new one is in the frame of
+// the new body i after its wrap: the same body -> rotate by its wrap; the other body (slots swapped) ->
+// negate and rotate by its wrap less the old image shift. A wall contact's history lives in the frame of
+// the ball's image that touches the wall: rotate by the change of that image (none for a wall seen across
+// a face, the ball's wrap for a wall that exists all around).
+void carry_histories(World& w, const OldHistories& old, const std::vector<std::int8_t>& wrap_of_id,
+                     const ImageRotations& R) {
   const Particles& P = w.particles;
   NeighbourData& nb = w.nb;
   const Index n = P.size();
@@ -298,16 +463,26 @@ void carry_histories(World& w, const OldHistories& old) {
   nb.wall_point.assign(nq, Vec3::Zero());
   nb.wall_torque.assign(nq, Vec3::Zero());
   if (old.empty()) return;
+  const bool periodic = w.periodic.enabled;
+  auto wrap = [&](Index id) { return periodic ? int(wrap_of_id[static_cast<std::size_t>(id)]) : 0; };
 #pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
   for (Index i = 0; i < n; ++i) {
     for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p)
       if (const Keyed* k = find_history(old.pairs, pair_key(P.id[i], P.id[nb.pair_j[p]]))) {
-        nb.pair_hist[p] = history_for(*k, P.id[i]);
+        const Index idi = P.id[i];
+        if (!periodic)
+          nb.pair_hist[p] = history_for(*k, idi);
+        else if (k->body_i_id == idi)
+          nb.pair_hist[p] = rotated(k->h, rot(R, wrap(idi)));
+        else
+          nb.pair_hist[p] = rotated(history_for(*k, idi), rot(R, wrap(idi) - k->image));
         nb.pair_active[p] = 1;
       }
     for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q)
       if (const Keyed* k = find_history(old.walls, wall_key(P.id[i], nb.wall_id[q]))) {
-        nb.wall_hist[q] = k->h;  // the ball is always body i of a wall contact
+        // the ball is always body i of a wall contact
+        const int turn = periodic ? nb.wall_image[q] + wrap(P.id[i]) - k->image : 0;
+        nb.wall_hist[q] = turn == 0 ? k->h : rotated(k->h, rot(R, turn));
         nb.wall_active[q] = 1;
       }
   }
@@ -328,13 +503,16 @@ void record_reference(World& w) {
 }  // namespace
 
 void rebuild_neighbours(World& w) {
+  const ImageRotations R = image_rotations(w.periodic);
   const OldHistories old = histories_by_key(w);
-  CellGrid grid = build_cell_grid(w);
+  const std::vector<std::int8_t> wraps = wrap_into_sector(w, R);
+  CellGrid grid = build_cell_grid(w, R);
   if (w.neighbour.sort_particles) sort_by_cell(w.particles, grid);
+  if (w.periodic.enabled) bin_images(w, R, grid);
   build_pair_list(w, grid);
   build_transpose(w.nb, w.particles.size());
-  build_wall_candidates(w);
-  carry_histories(w, old);
+  build_wall_candidates(w, grid, R);
+  carry_histories(w, old, wraps, R);
   record_reference(w);
   w.nb.valid = true;
   ++w.profile.rebuilds;
@@ -352,6 +530,7 @@ struct StepContext {
   const ContactModel& model;
   const Index n;
   const double dt;
+  const ImageRotations R;  // rotations by whole sector angles (identity without periodicity)
 };
 
 void stage_neighbours(StepContext& c) {
@@ -372,7 +551,10 @@ void stage_contact_forces(StepContext& c) {
     const double ri = P.radius[i];
     for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p) {
       const Index j = nb.pair_j[p];
-      const Vec3 d = xi - P.x[j];
+      const int s = nb.pair_image[p];
+      // j, or its periodic image R^s x_j (velocity and spin rotated with it)
+      const Vec3 xj = s == 0 ? P.x[j] : c.w.periodic.rotate_point(rot(c.R, s), P.x[j]);
+      const Vec3 d = xi - xj;
       const double rs = ri + P.radius[j];
       const double dist2 = d.squaredNorm();
       if (dist2 >= rs * rs) {
@@ -390,8 +572,10 @@ void stage_contact_forces(StepContext& c) {
       ContactGeom g;
       g.n = d / dist;
       g.delta = rs - dist;
-      g.v_rel = (P.v[i] - ri * P.w[i].cross(g.n)) - (P.v[j] + rj * P.w[j].cross(g.n));
-      g.w_rel = P.w[i] - P.w[j];
+      const Vec3 vj = s == 0 ? P.v[j] : Vec3(rot(c.R, s) * P.v[j]);
+      const Vec3 wj = s == 0 ? P.w[j] : Vec3(rot(c.R, s) * P.w[j]);
+      g.v_rel = (P.v[i] - ri * P.w[i].cross(g.n)) - (vj + rj * wj.cross(g.n));
+      g.w_rel = P.w[i] - wj;
       g.r_eff = ri * rj / rs;
       g.m_eff = P.mass[i] * P.mass[j] / (P.mass[i] + P.mass[j]);
       const ContactOut out = contact_force(bb, model, g, dt, nb.pair_hist[p]);
@@ -417,7 +601,12 @@ void wall_contacts(StepContext& c) {
     const double ri = P.radius[i];
     for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
       const Wall& wall = c.w.walls[nb.wall_id[q]];
-      const auto wc = wall_contact(wall, P.x[i], ri);
+      const int s = nb.wall_image[q];
+      // the ball, or its periodic image that touches the wall: results in the image's frame
+      const Vec3 xi = s == 0 ? P.x[i] : c.w.periodic.rotate_point(rot(c.R, s), P.x[i]);
+      const Vec3 vi = s == 0 ? P.v[i] : Vec3(rot(c.R, s) * P.v[i]);
+      const Vec3 wi = s == 0 ? P.w[i] : Vec3(rot(c.R, s) * P.w[i]);
+      const auto wc = wall_contact(wall, xi, ri);
       if (!wc || !(wc->delta > 0.0)) {
         if (nb.wall_active[q]) {
           nb.wall_active[q] = 0;
@@ -430,8 +619,8 @@ void wall_contacts(StepContext& c) {
       ContactGeom cg;
       cg.n = wc->n;
       cg.delta = wc->delta;
-      cg.v_rel = (P.v[i] - ri * P.w[i].cross(wc->n)) - wall_velocity_at(wall, wc->point);
-      cg.w_rel = P.w[i] - wall.motion.omega * wall.motion.axis;
+      cg.v_rel = (vi - ri * wi.cross(wc->n)) - wall_velocity_at(wall, wc->point);
+      cg.w_rel = wi - wall.motion.omega * wall.motion.axis;
       cg.r_eff = ri;
       cg.m_eff = P.mass[i];
       const ContactOut out = contact_force(bw, model, cg, dt, nb.wall_hist[q]);
@@ -471,7 +660,9 @@ void wall_load_sums(StepContext& c) {
         // reaction of the ball's force (applied at x_i - R n, the ball's lever arm) and of its rolling
         // moment: wall_torque[q] is the ball's torque about its centre, so this is exactly minus the
         // ball's angular-momentum change about the axis point
-        l.torque -= (P.x[i] - axis_point[nb.wall_id[q]]).cross(nb.wall_force[q]) + nb.wall_torque[q];
+        const int s = nb.wall_image[q];
+        const Vec3 xi = s == 0 ? P.x[i] : c.w.periodic.rotate_point(rot(c.R, s), P.x[i]);
+        l.torque -= (xi - axis_point[nb.wall_id[q]]).cross(nb.wall_force[q]) + nb.wall_torque[q];
         ++l.contacts;
       }
   }
@@ -515,12 +706,22 @@ bool stage_gather_integrate(StepContext& c) {
     }
     for (Index k = nb.col_start[i]; k < nb.col_start[i + 1]; ++k) {
       const Index p = nb.col_pair[k];
-      F -= nb.pair_force[p];
-      T += nb.pair_torque_j[p];
+      if (const int s = nb.pair_image[p]; s != 0) {  // computed on i's image R^s x_i: rotate back
+        F -= rot(c.R, -s) * nb.pair_force[p];
+        T += rot(c.R, -s) * nb.pair_torque_j[p];
+      } else {
+        F -= nb.pair_force[p];
+        T += nb.pair_torque_j[p];
+      }
     }
     for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
-      F += nb.wall_force[q];
-      T += nb.wall_torque[q];
+      if (const int s = nb.wall_image[q]; s != 0) {
+        F += rot(c.R, -s) * nb.wall_force[q];
+        T += rot(c.R, -s) * nb.wall_torque[q];
+      } else {
+        F += nb.wall_force[q];
+        T += nb.wall_torque[q];
+      }
     }
     P.f[i] = F;
     P.t[i] = T;
@@ -556,7 +757,7 @@ void stage_move_walls(StepContext& c) {
 StepStatus step(World& w) {
   if (!(w.dt > 0.0)) throw DemError("step: dt must be > 0 (call set_auto_timestep or set dt)");
   // (a rebuild may re-sort the particles, never add or remove one: n holds for the whole step)
-  StepContext c{w, w.particles, w.nb, w.model, w.particles.size(), w.dt};
+  StepContext c{w, w.particles, w.nb, w.model, w.particles.size(), w.dt, image_rotations(w.periodic)};
   {
     Timer t(w.profile, Stage::neighbours);
     stage_neighbours(c);
@@ -587,6 +788,11 @@ StepStatus run_steps(World& w, std::int64_t n) {
   for (std::int64_t k = 0; k < n; ++k)
     if (step(w) != StepStatus::ok) return StepStatus::non_finite;
   return StepStatus::ok;
+}
+
+Vec3 image_position(const World& w, Index j, int s) {
+  if (s == 0) return w.particles.x[j];
+  return w.periodic.rotate_point(w.periodic.rotation(s), w.particles.x[j]);
 }
 
 std::int64_t active_pair_contacts(const World& w) {

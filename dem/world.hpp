@@ -22,6 +22,7 @@
 #include "dem/contact_law.hpp"
 #include "dem/contact_params.hpp"
 #include "dem/particles.hpp"
+#include "dem/periodic.hpp"
 #include "dem/walls.hpp"
 
 namespace dem {
@@ -54,7 +55,8 @@ struct NeighbourData {
   std::vector<std::uint8_t> pair_active;  // (P) in contact this step
   std::vector<Vec3> pair_force;           // (P) force on i this step [N]
   std::vector<Vec3> pair_torque_i;        // (P)
-  std::vector<Vec3> pair_torque_j;        // (P)
+  std::vector<Vec3> pair_torque_j;        // (P) torque on j, in i's frame
+  std::vector<std::int8_t> pair_image;    // (P) periodic image of j the pair acts with: R^s x_j (0 = itself)
   // ball-wall candidates, per particle
   std::vector<Index> wall_start;          // (n + 1)
   std::vector<Index> wall_id;             // (Q)
@@ -63,6 +65,8 @@ struct NeighbourData {
   std::vector<Vec3> wall_force;           // (Q) force on the ball [N]
   std::vector<Vec3> wall_point;           // (Q) contact point [m]
   std::vector<Vec3> wall_torque;          // (Q) torque on the ball [N m]
+  std::vector<std::int8_t> wall_image;    // (Q) periodic image of the ball the wall touches (0 = itself);
+                                          //     wall_force/point/torque are in that image's frame
   // wall loads of fixed blocks of particles (blocks x walls), summed block by block in order: the same
   // sums for any thread count
   struct WallLoad {
@@ -83,9 +87,10 @@ struct World {
   Particles particles;
   std::vector<Wall> walls;
   ContactModel model;
-  Vec3 gravity{0, 0, 0};  // [m/s²], may be switched during a run
-  double dt = 0.0;        // [s]
-  double time = 0.0;      // [s]
+  Vec3 gravity{0, 0, 0};        // [m/s²], may be switched during a run
+  RotationalPeriodic periodic;  // a sector of a ring (off by default); gravity must be along its axis
+  double dt = 0.0;              // [s]
+  double time = 0.0;            // [s]
   std::int64_t step_count = 0;
   NeighbourSettings neighbour;
   NeighbourData nb;
@@ -105,6 +110,9 @@ StepStatus run_steps(World& w, std::int64_t n);
 // Forces a neighbour rebuild before the next step (e.g. after particles were edited by hand).
 void invalidate_neighbours(World& w);
 void rebuild_neighbours(World& w);
+
+// Position of particle slot j as a contact with periodic image shift s sees it (x_j itself for s = 0).
+Vec3 image_position(const World& w, Index j, int s);
 
 // Number of active ball-ball and ball-wall contacts of the last step.
 std::int64_t active_pair_contacts(const World& w);

@@ -101,6 +101,7 @@ void write_study_report(const std::string& study_dir, const std::string& report_
   md += section_inertial(s);
   md += section_trends(s);
   md += section_provenance(s);
+  if (has_sector_axis(s)) md += section_sector(s);
   md += section_warnings(warn);
   common::write_file_atomic(report_path, md);
   if (warnings)

@@ -23,6 +23,8 @@ std::string section_metrics(const StudyData& s);     // 6
 std::string section_inertial(const StudyData& s);    // 7
 std::string section_trends(const StudyData& s);      // 8
 std::string section_provenance(const StudyData& s);  // 9
+bool has_sector_axis(const StudyData& s);            // a cell.sector_deg axis
+std::string section_sector(const StudyData& s);      // 10 (only with a sector axis)
 
 // Markdown helpers.
 std::string md_cell(const std::string& s);  // '|' escaped, newlines flattened

@@ -26,28 +26,46 @@ Wall flange(const CellConfig& c, int k, double z_center, const std::string& name
 }
 }  // namespace
 
+void configure_periodic(World& w, const CellConfig& c) {
+  w.periodic = RotationalPeriodic{};
+  if (c.sector_deg >= 360.0) return;
+  w.periodic.enabled = true;
+  w.periodic.axis_point = Vec3::Zero();
+  w.periodic.axis = Vec3::UnitZ();
+  w.periodic.ref = Vec3::UnitX();
+  w.periodic.theta0 = c.flanges > 0 ? kPi / c.flanges : 0.0;
+  w.periodic.angle = 2.0 * kPi * c.sector_deg / 360.0;
+}
+
 Cell build_cell(World& w, const CellConfig& c, double top_z, double cylinder_top) {
   Cell cell;
   cell.r_in = c.inner_radius;
   cell.r_out = c.outer_radius;
-  cell.area = kPi * (c.outer_radius * c.outer_radius - c.inner_radius * c.inner_radius);
+  cell.ring_fraction = c.sector_deg >= 360.0 ? 1.0 : c.sector_deg / 360.0;
+  cell.area = kPi * (c.outer_radius * c.outer_radius - c.inner_radius * c.inner_radius) * cell.ring_fraction;
   cell.top_z0 = top_z;
   cell.flange_height = c.flange_height;
   cell.flange_thickness = c.flange_thickness;
-  cell.flanges = c.flanges;
+  // the full ring: flanges k = 0 .. n-1 at 2 pi k / n. A sector: its faces half a pitch from the flanges,
+  // at pi/n and pi/n + sector, and the flanges k = 1 .. m inside it
+  const bool sector = cell.ring_fraction < 1.0;
+  const int m = sector ? static_cast<int>(std::lround(c.flanges * cell.ring_fraction)) : c.flanges;
+  const int k0 = sector ? 1 : 0;
+  cell.flanges = m;
+  configure_periodic(w, c);
 
   Wall bottom;
   bottom.name = "bottom_platen";
   bottom.shape = AnnularPlate{Vec3::Zero(), Vec3::UnitZ(), c.inner_radius, c.outer_radius};
   cell.bottom = w.add_wall(bottom);
-  for (int k = 0; k < c.flanges; ++k)
+  for (int k = k0; k < k0 + m; ++k)
     cell.bottom_flanges.push_back(w.add_wall(flange(c, k, 0.5 * c.flange_height, "bottom_flange")));
 
   Wall top;
   top.name = "top_platen";
   top.shape = AnnularPlate{Vec3(0, 0, top_z), -Vec3::UnitZ(), c.inner_radius, c.outer_radius};
   cell.top = w.add_wall(top);
-  for (int k = 0; k < c.flanges; ++k)
+  for (int k = k0; k < k0 + m; ++k)
     cell.top_flanges.push_back(w.add_wall(flange(c, k, top_z - 0.5 * c.flange_height, "top_flange")));
 
   Wall inner;

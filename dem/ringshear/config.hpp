@@ -21,6 +21,11 @@ struct CellConfig {
   // Not in the paper. 2 mm: thin against the 3 mm balls (a ball cannot sit on a flange's top face in
   // a stable way) yet thick enough that the wall-contact overlap never reaches through it.
   double flange_thickness = 0.002;  // [m]
+  // 360: the full ring. Otherwise an angular-periodic sector of the ring (360/sector_deg an integer and
+  // the sector a whole number of flange pitches): its faces lie half a pitch from the flanges, balls that
+  // leave through one face come back through the other (the engine's rotational periodicity), and every
+  // measurement is scaled to the full ring. specimen.particles keeps meaning the full ring's count.
+  double sector_deg = 360.0;
 };
 
 struct SpecimenConfig {
@@ -117,7 +122,9 @@ struct RingShearConfig {
   NumericsConfig numerics;
 
   // Derived quantities used everywhere.
-  double annulus_area() const;                                // pi (R2² - R1²)
+  double annulus_area() const;                                      // pi (R2² - R1²)
+  double ring_fraction() const { return cell.sector_deg / 360.0; }  // 1 for the full ring
+  std::int64_t simulated_particles() const;                         // round(particles x ring_fraction)
   double mean_radius() const;                                 // (R1 + R2)/2: R_m of gamma = theta R_m / h0
   double omega() const;                                       // [rad/s]
   ContactModel contact_model(bool rolling_resistance) const;  // resolved stiffnesses; mu_r zeroed if false

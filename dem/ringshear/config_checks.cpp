@@ -1,5 +1,7 @@
 // Cross-field physical checks of a resolved case (each field's own range is the schema's).
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "dem/contact_params.hpp"
@@ -25,6 +27,42 @@ std::string physical_check(const RingShearConfig& c, std::string& key) {
                 "bottom and top flanges together are taller than the cell height minus one particle");
   if (c.cell.flanges > 0 && c.cell.flange_thickness * c.cell.flanges >= 2.0 * kPi * c.cell.inner_radius)
     return fail("cell.flange_thickness_mm", "flanges overlap each other at the inner cylinder");
+  {
+    // a sector: 360/sector_deg sectors in the ring, each a whole number of flange pitches
+    auto deg = [](double v) {
+      char b[32];
+      std::snprintf(b, sizeof b, "%g", v);
+      return std::string(b);
+    };
+    const double m = 360.0 / c.cell.sector_deg;
+    const bool whole = std::abs(m - std::round(m)) < 1e-9 * m;
+    const bool pitches =
+        c.cell.flanges == 0 || (whole && c.cell.flanges % static_cast<int>(std::round(m)) == 0);
+    if (!whole || !pitches) {
+      std::string allowed;
+      for (int k = 1; k <= std::max(1, c.cell.flanges); ++k)
+        if (c.cell.flanges == 0 ? k <= 12 : c.cell.flanges % k == 0)
+          allowed = (allowed.empty() ? "" : allowed + ", ") + deg(360.0 / k);
+      return fail("cell.sector_deg",
+                  "must divide the ring into whole sectors" +
+                      std::string(c.cell.flanges > 0 ? " of whole flange pitches (360/flanges = " +
+                                                           deg(360.0 / c.cell.flanges) + " deg)"
+                                                     : "") +
+                      "; allowed: " + allowed + (c.cell.flanges == 0 ? ", ..." : ""));
+    }
+    if (c.cell.sector_deg < 360.0) {
+      // the engine's periodicity needs a sector wider than two interaction ranges at the inner cylinder
+      const double reach = 2.0 * r * (1.0 + 0.5 * c.numerics.skin_factor);
+      const double half = 0.5 * c.cell.sector_deg * kPi / 180.0;
+      const double chord =
+          half < 0.5 * kPi ? 2.0 * c.cell.inner_radius * std::sin(half) : 2.0 * c.cell.inner_radius;
+      if (!(chord > 2.0 * reach))
+        return fail("cell.sector_deg",
+                    "the sector is too narrow at the inner cylinder for the particles (chord " +
+                        deg(chord * 1e3) + " mm, need more than " + deg(2e3 * reach) +
+                        " mm)");
+    }
+  }
   const double rm = 0.5 * c.specimen.diameter;
   const double vs = static_cast<double>(c.specimen.particles) * 4.0 / 3.0 * kPi * rm * rm * rm *
                     (1.0 + c.specimen.radius_spread * c.specimen.radius_spread);

@@ -78,6 +78,7 @@ void visit_fields(V& v, RingShearConfig& c) {
   v.integer("flanges", c.cell.flanges, between(0, 360));
   v.number("flange_height_mm", c.cell.flange_height, 1e-3, kNonNegative);
   v.number("flange_thickness_mm", c.cell.flange_thickness, 1e-3, kPositive);
+  v.number("sector_deg", c.cell.sector_deg, 1.0, Range{0.0, 360.0, true, false});
 
   v.section("specimen", Phase::deposit);
   v.integer("particles", c.specimen.particles, between(1, 1e8));

@@ -313,6 +313,10 @@ std::string to_toml(const RingShearConfig& c) {
 double RingShearConfig::annulus_area() const {
   return kPi * (cell.outer_radius * cell.outer_radius - cell.inner_radius * cell.inner_radius);
 }
+std::int64_t RingShearConfig::simulated_particles() const {
+  if (cell.sector_deg >= 360.0) return specimen.particles;
+  return std::llround(static_cast<double>(specimen.particles) * ring_fraction());
+}
 double RingShearConfig::mean_radius() const {
   return 0.5 * (cell.outer_radius + cell.inner_radius);
 }

@@ -78,7 +78,8 @@ Sample take_sample(const World& w, const Cell& cell, const RingShearConfig& cfg,
   const double sigma_n = cell.sigma_top(w);
   s.sigma_n_kPa = sigma_n * 1e-3;
   const double r1 = cell.r_in, r2 = cell.r_out;
-  const double tau_factor = 3.0 / (2.0 * kPi * (r2 * r2 * r2 - r1 * r1 * r1));
+  // a sector carries ring_fraction of the full ring's torque: scaled to the full ring
+  const double tau_factor = 3.0 / (2.0 * kPi * (r2 * r2 * r2 - r1 * r1 * r1)) / cell.ring_fraction;
   // the balls resist the bottom platen's rotation (torque against omega) and drag the top along
   s.tau_bottom_kPa = -sgn * cell.torque_bottom(w) * tau_factor * 1e-3;
   s.tau_top_kPa = sgn * cell.torque_top(w) * tau_factor * 1e-3;
@@ -132,7 +133,8 @@ Sample take_sample(const World& w, const Cell& cell, const RingShearConfig& cfg,
     double vsolid = 0.0, csum = 0.0;
     std::int64_t inside = 0;
     for (int k = 0; k < nr; ++k) {
-      const double phi = 2.0 * kPi * (k + 0.5) / nr;
+      const double phi = w.periodic.enabled ? w.periodic.theta0 + w.periodic.angle * (k + 0.5) / nr
+                                            : 2.0 * kPi * (k + 0.5) / nr;
       const Vec3 c(cfg.mean_radius() * std::cos(phi), cfg.mean_radius() * std::sin(phi), 0.5 * h);
       vsolid += solid_volume_in_sphere(w, c, rm);
       for (Index i = 0; i < n; ++i)

@@ -15,7 +15,9 @@
 //   average over area x h of earlier versions (reads low). q = sqrt(3 J2) (standard J2), p = -tr/3,
 //   sigma_zz contraction positive (as sigma_n); tau_theta_z reported positive in the shear sense;
 //   wall-based tau = 3 T / (2 pi (R2³ - R1³)) from the z torque on the bottom and on the top group,
-//   sigma_n from the vertical force on the top group over the annulus area;
+//   sigma_n from the vertical force on the top group over the annulus area (in a sector: the sector's
+//   area, and T scaled to the full ring, T / ring_fraction; every measurement keeps its full-ring
+//   meaning);
 //   porosity over the platen gap (flange volume excluded) and in measurement spheres (exact lens
 //   volumes); CN = 2 Nc/Np (ball-ball), CN in the spheres (contacts of the balls whose centre is
 //   inside, per ball), mechanical CN (2Nc - N1)/(Np - N0 - N1) without rattlers (N0, N1: balls with 0,

@@ -209,15 +209,16 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
         "key,value\nstatus," + status + "\nreason," + reason + "\ncase_id," + id + "\nconfig_hash," + hash +
         "\nspecimen_key," + specimen_key(cfg) + "\ndeposit_key," + deposit_key(cfg) + "\ncommit," +
         dem::ringshear::git_commit() + "\nthreads," + std::to_string(omp_get_max_threads()) + "\ndt_s," +
-        num(res.dt) + "\nparticles," + std::to_string(cfg.specimen.particles) + "\nprep_wall_s," +
-        num(res.prep.wall_s) + "\nprep_steps," + std::to_string(res.prep.steps) + "\nprep_from_cache," +
-        std::to_string(res.prep.from_cache) + "\nprep_height_mm," + num(res.prep.height_mm) +
-        "\nprep_porosity_settled," + num(res.prep.porosity_settled) + "\nprep_porosity_nominal," +
-        num(res.prep.porosity_nominal) + "\nprep_sigma_n_kPa," + num(res.prep.sigma_n_kPa) +
-        "\nprep_unbalanced_ratio," + num(res.prep.unbalanced_ratio) + "\nprep_final_equilibrium_converged," +
-        std::to_string(res.prep.final_equilibrium_converged) + "\nshear_wall_s," + num(res.shear_wall_s) +
-        "\nshear_steps," + std::to_string(res.shear_steps) + "\nus_per_particle_step," +
-        num(res.us_per_particle_step) + "\nlocal_damping_deposit," +
+        num(res.dt) + "\nparticles," + std::to_string(cfg.specimen.particles) + "\nparticles_simulated," +
+        std::to_string(cfg.simulated_particles()) + "\nsector_deg," + num(cfg.cell.sector_deg) +
+        "\nprep_wall_s," + num(res.prep.wall_s) + "\nprep_steps," + std::to_string(res.prep.steps) +
+        "\nprep_from_cache," + std::to_string(res.prep.from_cache) + "\nprep_height_mm," +
+        num(res.prep.height_mm) + "\nprep_porosity_settled," + num(res.prep.porosity_settled) +
+        "\nprep_porosity_nominal," + num(res.prep.porosity_nominal) + "\nprep_sigma_n_kPa," +
+        num(res.prep.sigma_n_kPa) + "\nprep_unbalanced_ratio," + num(res.prep.unbalanced_ratio) +
+        "\nprep_final_equilibrium_converged," + std::to_string(res.prep.final_equilibrium_converged) +
+        "\nshear_wall_s," + num(res.shear_wall_s) + "\nshear_steps," + std::to_string(res.shear_steps) +
+        "\nus_per_particle_step," + num(res.us_per_particle_step) + "\nlocal_damping_deposit," +
         num(cfg.preparation.deposit_local_damping) + "\nlocal_damping_preparation," +
         num(cfg.preparation.local_damping) + "\nlocal_damping_shear," + num(cfg.loading.local_damping) +
         "\n" + extra;

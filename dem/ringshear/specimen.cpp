@@ -49,8 +49,9 @@ double make_cloud(World& w, const RingShearConfig& cfg) {
   const double r_max = r0 * (1.0 + sp.radius_spread);
   const double z_lo = cfg.cell.flange_height + r_max * 1.01;
   const double v_mean = 4.0 / 3.0 * kPi * r0 * r0 * r0 * (1.0 + sp.radius_spread * sp.radius_spread);
-  const double height =
-      static_cast<double>(sp.particles) * v_mean / (cfg.annulus_area() * sp.cloud_solid_fraction);
+  const std::int64_t count = cfg.simulated_particles();
+  const double height = static_cast<double>(count) * v_mean /
+                        (cfg.annulus_area() * cfg.ring_fraction() * sp.cloud_solid_fraction);
   const double z_hi = z_lo + height + 2.0 * r_max;
   std::mt19937_64 rng(static_cast<std::uint64_t>(cfg.seed));
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -69,31 +70,37 @@ double make_cloud(World& w, const RingShearConfig& cfg) {
   std::vector<Vec3> xs;
   std::vector<double> rs;
   std::int64_t tries = 0;
-  const std::int64_t max_tries = 2000 * sp.particles + 100000;
-  while (static_cast<std::int64_t>(xs.size()) < sp.particles) {
+  const std::int64_t max_tries = 2000 * count + 100000;
+  // a sector: angles within it, and no overlap with the periodic images of the balls across its faces
+  const RotationalPeriodic& per = w.periodic;
+  const Mat3 img_plus = per.enabled ? per.rotation(1) : Mat3::Identity();
+  const Mat3 img_minus = per.enabled ? per.rotation(-1) : Mat3::Identity();
+  while (static_cast<std::int64_t>(xs.size()) < count) {
     if (++tries > max_tries)
-      throw DemError("cloud generation: cannot place " + std::to_string(sp.particles) +
+      throw DemError("cloud generation: cannot place " + std::to_string(count) +
                      " non-overlapping particles; lower specimen.cloud_solid_fraction");
     const double r = r0 * (1.0 + sp.radius_spread * (2.0 * u(rng) - 1.0));
     const double a2 = (ri + r) * (ri + r), b2 = (ro - r) * (ro - r);
     const double rho = std::sqrt(a2 + (b2 - a2) * u(rng));
-    const double phi = 2.0 * kPi * u(rng);
+    const double phi = per.enabled ? per.theta0 + per.angle * u(rng) : 2.0 * kPi * u(rng);
     const double z = z_lo + (z_hi - z_lo - 2.0 * r_max) * u(rng) + (r_max - r) * 0.0;
     const Vec3 x(rho * std::cos(phi), rho * std::sin(phi), z);
+    auto free_at = [&](const Vec3& y) {
+      const auto k = key(y);
+      for (std::int64_t dz = -1; dz <= 1; ++dz)
+        for (std::int64_t dy = -1; dy <= 1; ++dy)
+          for (std::int64_t dx = -1; dx <= 1; ++dx) {
+            auto it = grid.find(hash(k[0] + dx, k[1] + dy, k[2] + dz));
+            if (it == grid.end()) continue;
+            for (Index j : it->second)
+              if ((xs[j] - y).squaredNorm() < (rs[j] + r) * (rs[j] + r)) return false;
+          }
+      return true;
+    };
+    if (!free_at(x)) continue;
+    if (per.enabled && (!free_at(per.rotate_point(img_plus, x)) || !free_at(per.rotate_point(img_minus, x))))
+      continue;
     const auto k = key(x);
-    bool ok = true;
-    for (std::int64_t dz = -1; dz <= 1 && ok; ++dz)
-      for (std::int64_t dy = -1; dy <= 1 && ok; ++dy)
-        for (std::int64_t dx = -1; dx <= 1 && ok; ++dx) {
-          auto it = grid.find(hash(k[0] + dx, k[1] + dy, k[2] + dz));
-          if (it == grid.end()) continue;
-          for (Index j : it->second)
-            if ((xs[j] - x).squaredNorm() < (rs[j] + r) * (rs[j] + r)) {
-              ok = false;
-              break;
-            }
-        }
-    if (!ok) continue;
     grid[hash(k[0], k[1], k[2])].push_back(static_cast<Index>(xs.size()));
     xs.push_back(x);
     rs.push_back(r);
@@ -140,6 +147,7 @@ void configure_world(World& w, const RingShearConfig& cfg, bool rolling_resistan
   w.dt =
       cfg.numerics.dt > 0.0 ? cfg.numerics.dt : stable_timestep(m_min, w.model, cfg.numerics.timestep_safety);
   w.neighbour.skin = cfg.numerics.skin_factor * r_min;
+  configure_periodic(w, cfg.cell);
 }
 
 Cell cell_for(World& w, const RingShearConfig& cfg, double top_z0) {

@@ -58,6 +58,13 @@ const Bad kBad[] = {
     {"table_expected", "loading = 5\n", 1, "loading", "expected a table"},
     {"rve_wider_than_gap", "[output]\nrve_radius_mm = 40\n", 2, "output.rve_radius_mm",
      "wider than the annulus"},
+    {"sector_not_whole_pitches", "[cell]\nsector_deg = 50\n", 2, "cell.sector_deg",
+     "allowed: 360, 180, 120, 60, 40, 20"},
+    {"sector_not_dividing_ring", "[cell]\nflanges = 16\nsector_deg = 40\n", 3, "cell.sector_deg",
+     "whole flange pitches (360/flanges = 22.5 deg)"},
+    {"sector_too_narrow", "[cell]\nflanges = 36\nsector_deg = 10\ninner_diameter_mm = 40\n", 3,
+     "cell.sector_deg", "too narrow at the inner cylinder"},
+    {"sector_zero", "[cell]\nsector_deg = 0\n", 2, "cell.sector_deg", "must be > 0"},
 };
 }  // namespace
 

@@ -81,7 +81,7 @@ TEST_CASE("smoke ring shear: outputs, servo band, torque and stress consistency,
   CHECK(series.back().shear_strain >= cfg.loading.shear_strain_max);
 
   // no ball lost or escaped
-  CHECK(a.particles_in_cell == cfg.specimen.particles);
+  CHECK(a.particles_in_cell == cfg.simulated_particles());
 
   // servo: sigma_n within 2 % of the target after the first 1 % of gamma
   for (const Sample& s : series)
