@@ -280,7 +280,7 @@ dem::World sector_cloud() {
 }
 }  // namespace
 
-TEST_CASE("periodic sector: bitwise identical for 1, 2 and 3 threads; checkpoint N + M = N+M",
+TEST_CASE("periodic sector: bitwise identical for 1, 2 and 3 threads, and checkpoint N + M = N+M",
           "[dem][periodic][determinism]") {
   const dem::World start = sector_cloud();
   REQUIRE(start.particles.size() >= 1024);  // above the parallel threshold
