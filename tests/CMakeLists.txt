@@ -9,7 +9,7 @@ target_link_libraries(test_main PUBLIC Catch2::Catch2 PRIVATE ringshear_sanitize
 # Tests that run whole ring-shear cases are labelled <layer>-pipeline (one label: catch_discover_tests
 # would split a list): `ctest -L ringshear` still selects them, `-LE pipeline` leaves them out (minutes
 # each in the sanitizer build, where .ci/run does so).
-set(ringshear_pipeline_tests ringshear_smoke_test ringshear_threads_test)
+set(ringshear_pipeline_tests ringshear_smoke_test ringshear_threads_test ringshear_sector_test)
 
 function(ringshear_add_tests layer)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*_test.cpp)
