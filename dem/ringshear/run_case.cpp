@@ -16,6 +16,7 @@
 #include "dem/ringshear/config_toml.hpp"
 #include "dem/ringshear/paper_label.hpp"
 #include "dem/ringshear/provenance.hpp"
+#include "dem/ringshear/shear.hpp"
 #include "dem/servo.hpp"
 #include "dem/vtk.hpp"
 
@@ -29,70 +30,6 @@ std::string num(double v) {
   char b[40];
   std::snprintf(b, sizeof b, "%.10g", v);
   return b;
-}
-
-// Shear-phase state saved with the world in shear.ckpt.
-struct ShearHeader {
-  char config_hash[17];  // the case this checkpoint belongs to
-  double top_z0;
-  ShearReference ref;
-  ServoState servo;
-  double next_sample, next_checkpoint, next_vtk;
-  std::int64_t profile_index, vtk_index, steps;
-  double wall_s;
-  PrepReport prep;
-};
-
-struct ShearState {
-  ShearHeader h{};
-  std::vector<Sample> series;
-  std::vector<std::pair<double, std::vector<ProfileRow>>> profiles;
-};
-
-std::string pack(const ShearState& s) {
-  std::string o(reinterpret_cast<const char*>(&s.h), sizeof(ShearHeader));
-  auto put = [&](const void* p, std::size_t n) { o.append(static_cast<const char*>(p), n); };
-  const std::uint64_t ns = s.series.size();
-  put(&ns, sizeof ns);
-  if (ns) put(s.series.data(), ns * sizeof(Sample));
-  const std::uint64_t np = s.profiles.size();
-  put(&np, sizeof np);
-  for (const auto& [g, rows] : s.profiles) {
-    const std::uint64_t nr = rows.size();
-    put(&g, sizeof g);
-    put(&nr, sizeof nr);
-    if (nr) put(rows.data(), nr * sizeof(ProfileRow));
-  }
-  return o;
-}
-
-ShearState unpack(const std::string& in) {
-  ShearState s;
-  std::size_t pos = 0;
-  auto get = [&](void* p, std::size_t n) {
-    if (pos + n > in.size()) throw DemError("shear checkpoint: state truncated");
-    std::memcpy(p, in.data() + pos, n);
-    pos += n;
-  };
-  get(&s.h, sizeof(ShearHeader));
-  std::uint64_t ns = 0;
-  get(&ns, sizeof ns);
-  if (ns > in.size() / sizeof(Sample)) throw DemError("shear checkpoint: state truncated");
-  s.series.resize(ns);
-  if (ns) get(s.series.data(), ns * sizeof(Sample));
-  std::uint64_t np = 0;
-  get(&np, sizeof np);
-  for (std::uint64_t k = 0; k < np; ++k) {
-    double g = 0;
-    std::uint64_t nr = 0;
-    get(&g, sizeof g);
-    get(&nr, sizeof nr);
-    if (nr > in.size() / sizeof(ProfileRow)) throw DemError("shear checkpoint: state truncated");
-    std::vector<ProfileRow> rows(nr);
-    if (nr) get(rows.data(), nr * sizeof(ProfileRow));
-    s.profiles.emplace_back(g, std::move(rows));
-  }
-  return s;
 }
 
 std::string profile_csv(const std::vector<std::pair<double, std::vector<ProfileRow>>>& profiles) {
@@ -127,21 +64,6 @@ std::int64_t count_in_cell(const World& w, const Cell& cell) {
     n += rho > cell.r_in && rho < cell.r_out && P.x[i].z() > 0.0 && P.x[i].z() < top;
   }
   return n;
-}
-
-bool escaped(const World& w, const Cell& cell, std::string& why) {
-  const Particles& P = w.particles;
-  const double top = cell.top_z(w);
-  for (Index i = 0; i < P.size(); ++i) {
-    const double r = P.radius[i];
-    const double rho = std::hypot(P.x[i].x(), P.x[i].y());
-    if (rho < cell.r_in - r || rho > cell.r_out + r || P.x[i].z() < -r || P.x[i].z() > top + r) {
-      why = "particle " + std::to_string(P.id[i]) + " left the cell at (" + num(P.x[i].x()) + ", " +
-            num(P.x[i].y()) + ", " + num(P.x[i].z()) + ") m";
-      return true;
-    }
-  }
-  return false;
 }
 
 }  // namespace
@@ -237,7 +159,7 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
   bool resume = false;
   if (auto saved = load_or_set_aside(ckpt, "shear checkpoint", nullptr, hooks,
                                      [&](World& cw, const std::string& user) {
-                                       st = unpack(user);
+                                       st = unpack_shear_state(user);
                                        st.h.config_hash[sizeof st.h.config_hash - 1] = '\0';
                                        if (hash == st.h.config_hash) cell = cell_for(cw, cfg, st.h.top_z0);
                                      })) {
@@ -263,19 +185,7 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
       w = std::move(p.world);
       cell = p.cell;
       res.prep = p.report;
-      std::snprintf(st.h.config_hash, sizeof st.h.config_hash, "%s", hash.c_str());
-      st.h.top_z0 = cell.top_z0;
-      st.h.prep = p.report;
-      st.h.ref = {cell.top_z(w), cell.bottom_angle(w), w.time};
-      st.h.next_sample = 0.0;
-      st.h.next_checkpoint = cfg.output.checkpoint_strain;
-      st.h.next_vtk = 0.0;
-      // the case's own contact model from here on (it differs from the specimen's only where
-      // preparation.*_mu* fixed the preparation friction)
-      w.model = cfg.contact_model(true);
-      w.model.local_damping = cfg.loading.local_damping;
-      validate(w.model);
-      cell.set_bottom_omega(w, cfg.omega());
+      st = begin_shear(w, cell, cfg, p.report, hash);
       log("shear: omega = " + num(cfg.omega()) + " rad/s, h0 = " + num(st.h.ref.h0 * 1e3) +
           " mm, gamma_max = " + num(cfg.loading.shear_strain_max));
     }
@@ -288,82 +198,21 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
   }
   res.dt = w.dt;
 
-  const ServoConfig sc{cfg.servo.gain_factor, cfg.servo.max_speed, cell.area, w.model.ball_wall.kn};
-  const double target = cfg.loading.normal_stress;
-  const double rm = cfg.mean_radius();
-  const double gmax = cfg.loading.shear_strain_max;
-  const double h0 = st.h.ref.h0;
-  auto gamma_now = [&] { return std::abs(cell.bottom_angle(w) - st.h.ref.theta0) * rm / h0; };
-  const double steps_total = gmax * h0 / (rm * std::abs(cfg.omega()) * w.dt);
-  if (cfg.output.vtk_strain > 0.0) fs::create_directories(dir + "/vtk");
-
-  const double wall0 = omp_get_wtime();
-  double last_progress = wall0;
-  const std::int64_t steps0 = st.h.steps;
-  std::string fail;
-  std::int64_t this_run = 0;
-  for (;;) {
-    const double g = gamma_now();
-    if (g + 1e-12 >= st.h.next_sample) {
-      const Sample s = take_sample(w, cell, cfg, st.h.ref, st.h.servo.last_error);
-      st.series.push_back(s);
-      st.h.next_sample += cfg.output.sample_strain;
-      if (escaped(w, cell, fail)) break;
-      const double ov = max_overlap_ratio(w);
-      if (ov > cfg.numerics.max_overlap_ratio) {
-        fail = "overlap " + num(ov) + " of a radius exceeds numerics.max_overlap_ratio";
-        break;
-      }
-    }
-    if (st.h.profile_index < static_cast<std::int64_t>(cfg.output.profile_strains.size()) &&
-        g + 1e-12 >= cfg.output.profile_strains[st.h.profile_index]) {
-      st.profiles.emplace_back(g, velocity_profile(w, cell, cfg.omega(), cfg.output.profile_bins));
-      ++st.h.profile_index;
-    }
-    if (cfg.output.vtk_strain > 0.0 && g + 1e-12 >= st.h.next_vtk) {
-      char name[64];
-      std::snprintf(name, sizeof name, "%05lld", static_cast<long long>(st.h.vtk_index));
-      write_particles_vtp(dir + "/vtk/particles_" + name + ".vtp", w);
-      write_walls_vtp(dir + "/vtk/walls_" + name + ".vtp", w);
-      ++st.h.vtk_index;
-      st.h.next_vtk += cfg.output.vtk_strain;
-    }
-    if (g >= gmax) break;
-    if (g + 1e-12 >= st.h.next_checkpoint) {
-      st.h.next_checkpoint += cfg.output.checkpoint_strain;
-      st.h.wall_s += omp_get_wtime() - wall0;
-      save_checkpoint(ckpt, w, pack(st));
-      st.h.wall_s -= omp_get_wtime() - wall0;
-      common::write_file_atomic(dir + "/timeseries.partial.csv", series_csv(st.series));
-    }
-    if (opt.stop_after_steps >= 0 && this_run >= opt.stop_after_steps) {
-      res.status = "stopped";
-      res.reason = "stop_after_steps";
-      return res;
-    }
-    if (step(w) != StepStatus::ok) {
-      fail = "non-finite state at t = " + num(w.time) + " s";
-      break;
-    }
-    cell.set_top_velocity(
-        w, servo_velocity(sc, st.h.servo, cell.sigma_top(w), target, cell.top_contacts(w), w.dt));
-    ++st.h.steps;
-    ++this_run;
-    const double now = omp_get_wtime();
-    if ((hooks.progress || hooks.fraction) && now - last_progress > cfg.output.progress_seconds) {
-      last_progress = now;
-      if (hooks.fraction) hooks.fraction(g / gmax);
-      const double rate = double(st.h.steps - steps0) / (now - wall0);
-      const double eta = (steps_total - double(st.h.steps)) / rate;
-      char b[200];
-      std::snprintf(b, sizeof b, "shear: gamma %.4f / %.4f, %.0f steps/s, ETA %.0f s", g, gmax, rate, eta);
-      if (hooks.progress) hooks.progress(b);
-    }
+  ShearLoopOptions lo;
+  lo.dir = dir;
+  lo.stop_after_steps = opt.stop_after_steps;
+  lo.hooks = &hooks;
+  const ShearOutcome so = run_shear(w, cell, cfg, st, lo);
+  if (so.end == ShearOutcome::End::stopped) {
+    res.status = "stopped";
+    res.reason = "stop_after_steps";
+    return res;
   }
+  const std::string& fail = so.fail;
   res.series = st.series;
   res.particles_in_cell = count_in_cell(w, cell);
   res.shear_steps = st.h.steps;
-  res.shear_wall_s = st.h.wall_s + (omp_get_wtime() - wall0);
+  res.shear_wall_s = st.h.wall_s;
   res.us_per_particle_step =
       st.h.steps > 0 ? res.shear_wall_s / (double(st.h.steps) * double(w.particles.size())) * 1e6 : 0.0;
   common::write_file_atomic(dir + "/profile.csv", profile_csv(st.profiles));
