@@ -19,5 +19,6 @@ else()
   add_library(study_runner STATIC sweep.cpp runner.cpp mpi_stub.cpp housekeeping.cpp case_state.cpp)
 endif()
 target_include_directories(study_runner PUBLIC ${PROJECT_SOURCE_DIR})
+target_sources(study_runner PRIVATE bench.cpp)  # study bench, study export-liggghts
 target_link_libraries(study_runner PUBLIC ringshear PRIVATE ringshear_warnings)
 target_link_libraries(study_cli PRIVATE study_runner study_lib)

@@ -2,6 +2,8 @@
 //   study run FILE.toml [--set key=value]... [--dry-run] [--jobs J] [--threads T] [--out DIR]
 //   study report runs/<study> [--report-dir DIR]
 //   study config FILE.toml [--set key=value]...
+//   study bench [CASE.toml] [--threads N] [--steps K] [--repeats R] [--compare-with N] (study/bench.hpp)
+//   study export-liggghts [CASE.toml] --out DIR (the LIGGGHTS peer deck, tests/peers/liggghts/)
 // A FILE with a [sweep] table is a study (see study/sweep.hpp); without, a single case.
 #include <omp.h>
 #include <unistd.h>
@@ -18,6 +20,7 @@
 #include "dem/ringshear/config_toml.hpp"
 #include "dem/ringshear/plausibility.hpp"
 #include "dem/tools/cli_checks.hpp"
+#include "study/bench.hpp"
 #include "study/housekeeping.hpp"
 #include "study/report.hpp"
 #include "study/runner.hpp"
@@ -99,6 +102,35 @@ int main(int argc, char** argv) {
       "config", "print the resolved configuration of a case file (every key, defaults filled in)");
   show->add_option("file", show_file, "case file (TOML)")->required()->check(cli_checks::existing_file());
   show->add_option("--set", show_sets, "override a key (repeatable)");
+
+  std::string bench_file;
+  std::vector<std::string> bench_sets;
+  study::BenchOptions bo;
+  auto* bench = app.add_subcommand("bench", "time the shear phase of a prepared specimen (study/bench.hpp)");
+  bench->add_option("case", bench_file, "case file (default sweeps/paper.toml at 52.8 deg/s)")
+      ->check(cli_checks::existing_file());
+  bench->add_option("--set", bench_sets, "override a key (repeatable)");
+  bench->add_option("--out", bo.out, "specimen cache and shear directory (default runs/bench)")
+      ->check(cli_checks::non_empty_path());
+  bench->add_option("--threads", bo.threads, "OpenMP threads (default: OpenMP's)")
+      ->check(cli_checks::at_least(1));
+  bench->add_option("--steps", bo.steps, "shear steps per timed run (default: those of gamma 0.02)")
+      ->check(cli_checks::at_least(1));
+  bench->add_option("--repeats", bo.repeats, "timed runs; the fastest is reported (default 1)")
+      ->check(cli_checks::at_least(1));
+  bench->add_option("--compare-with", bo.compare_with, "time 1 and N threads alternately")
+      ->check(cli_checks::at_least(1));
+
+  std::string export_file, export_dir, export_cache = "runs/bench/specimens";
+  std::vector<std::string> export_sets;
+  auto* exp = app.add_subcommand(
+      "export-liggghts", "write the prepared specimen and the cell for LIGGGHTS (tests/peers/liggghts)");
+  exp->add_option("case", export_file, "case file (default sweeps/paper.toml at 52.8 deg/s)")
+      ->check(cli_checks::existing_file());
+  exp->add_option("--set", export_sets, "override a key (repeatable)");
+  exp->add_option("--out", export_dir, "output directory")->required()->check(cli_checks::non_empty_path());
+  exp->add_option("--cache", export_cache, "prepared-specimen cache (default runs/bench/specimens)")
+      ->check(cli_checks::non_empty_path());
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -112,6 +144,19 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*rep) return report(study_dir, report_dir);
+    const auto to_stderr = [](const std::string& s) { std::fprintf(stderr, "%s\n", s.c_str()); };
+    if (*bench) {
+      bo.log = to_stderr;
+      const auto cfg = study::bench_config(bench_file, dem::ringshear::parse_overrides(bench_sets));
+      const std::string line = study::run_bench(cfg, bo);
+      std::printf("%s\n", line.c_str());
+      return line.find("status=ok") != std::string::npos ? 0 : 1;
+    }
+    if (*exp) {
+      const auto cfg = study::bench_config(export_file, dem::ringshear::parse_overrides(export_sets));
+      std::printf("%s\n", study::export_liggghts(cfg, export_cache, export_dir, to_stderr).c_str());
+      return 0;
+    }
 
     const study::Plan plan = study::make_plan(file, dem::ringshear::parse_overrides(sets));
     if (dry) {

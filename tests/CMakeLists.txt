@@ -47,6 +47,11 @@ add_test(NAME study_driver_smoke_sweep
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study/study_cli.sh $<TARGET_FILE:study_cli> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_BINARY_DIR}/test-study)
 set_tests_properties(study_driver_smoke_sweep PROPERTIES LABELS study-pipeline ENVIRONMENT OMP_NUM_THREADS=1)
+# study bench and study export-liggghts on the smoke case (fields parse and are positive; not a timing test)
+add_test(NAME study_bench_smoke
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study/bench_cli.sh $<TARGET_FILE:study_cli> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR}/test-bench)
+set_tests_properties(study_bench_smoke PROPERTIES LABELS study-pipeline ENVIRONMENT OMP_NUM_THREADS=1)
 ringshear_add_tests(calibration calibrator)
 # Synthetic recovery at smoke scale: targets at known friction, calibration from a distant start, kill -9
 # and rerun, sensitivity and report (about 3 minutes on 2 cores).
