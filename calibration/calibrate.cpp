@@ -70,7 +70,53 @@ CalibrationResult run_calibration(Evaluator& ev) {
   };
   OptimizerOptions oo = s.optimizer;
   Jacobian jac;
-  for (int round = 0;; ++round) {
+  if (s.optimizer.algorithm == "surrogate") {
+    // the Gaussian-process surrogate (surrogate.hpp): a design and infill rounds, each batch run together;
+    // its answer, the minimiser of E[J] on the surrogate, is then simulated ("confirm") and is the best point
+    r.surrogate = true;
+    SurrogateOptions so = s.surrogate;
+    so.max_evaluations = s.optimizer.max_evaluations;
+    so.seed = s.optimizer.seed;
+    bool design = true;
+    const MetricBatchFn model = [&](const std::vector<std::vector<double>>& us) {
+      std::vector<std::vector<double>> ps, rows;
+      for (const auto& u : us) ps.push_back(to_p(u));
+      for (const Evaluation& e : ev.evaluate(ps, design ? "design" : "infill"))
+        rows.push_back(e.ok ? e.y : std::vector<double>(m, std::nan("")));
+      design = false;
+      r.optimiser_evaluations += static_cast<int>(us.size());
+      return rows;
+    };
+    std::vector<SurrogateTarget> st;
+    for (const Target& t : ev.targets().targets) st.push_back({t.value, t.sigma});
+    try {
+      r.sur = surrogate_calibrate(model, st, static_cast<int>(n), so);
+    } catch (const std::runtime_error& e) {  // too few finished points for a surrogate
+      r.warnings.push_back(std::string("the surrogate could not be fitted: ") + e.what());
+      r.best = r.start;
+      r.J_best = std::nan("");
+      r.y_best.assign(m, std::nan(""));
+      r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      r.simulations = ev.simulations();
+      return r;
+    }
+    r.termination = r.sur.termination;
+    const Evaluation best = ev.evaluate({to_p(r.sur.u_best)}, "confirm")[0];
+    r.best = best.p;
+    r.J_best = best.J;
+    r.best_index = best.index;
+    r.y_best = best.y;
+    r.best_cases = best.case_ids;
+    r.successful_evaluations = best.ok ? 1 : 0;
+    for (const Evaluation& e : ev.history())
+      if (e.ok && (e.purpose == "design" || e.purpose == "infill" || e.purpose == "start"))
+        ++r.successful_evaluations;
+    if (!best.ok)
+      r.warnings.push_back("the simulation at the surrogate's optimum failed (" + best.failure +
+                           "): the reported best point is the surrogate's prediction, unconfirmed");
+    if (s.sensitivity != "none") jac = central_jacobian(batch, r.best, r.fd_step, lo, hi);
+  }
+  for (int round = 0; !r.surrogate; ++round) {
     const OptimizerResult o = minimize(f, u0, std::vector<double>(n, 0.0), std::vector<double>(n, 1.0), oo);
     r.termination = o.termination;
     r.optimiser_evaluations += o.evaluations;
@@ -252,6 +298,40 @@ void write_result_tables(const Evaluator& ev, const CalibrationResult& r, const 
               g(r.morris[o].mu_star[k]) + "," + g(r.morris[o].sigma[k]) + "," + g(r.morris[o].mu_star_se[k]) +
               "\n";
     common::write_file_atomic(dir + "/morris.csv", mo);
+  }
+  if (r.surrogate) {
+    // the surrogate's rounds, its view of every metric at its optimum, and the posterior (parameter units)
+    std::string rounds = "round,evaluations,expected_improvement,threshold,J_pred\n";
+    for (std::size_t k = 0; k < r.sur.rounds.size(); ++k) {
+      const SurrogateRound& q = r.sur.rounds[k];
+      rounds += std::to_string(k + 1) + "," + std::to_string(q.evaluations) + "," + g(q.ei) + "," +
+                g(q.threshold) + "," + g(q.J_pred) + "\n";
+    }
+    common::write_file_atomic(dir + "/surrogate_rounds.csv", rounds);
+    std::string sm = "case,metric,target,sigma,noise_sd,sigma_eff,predicted,predicted_sd\n";
+    for (std::size_t i = 0; i < T.size() && i < r.sur.y_pred.size(); ++i)
+      sm += T[i].c.label() + "," + T[i].metric + "," + g(T[i].value) + "," + g(T[i].sigma) + "," +
+            g(r.sur.noise_sd[i]) + "," + g(r.sur.sigma_eff[i]) + "," + g(r.sur.y_pred[i]) + "," +
+            g(r.sur.y_sd[i]) + "\n";
+    common::write_file_atomic(dir + "/surrogate_metrics.csv", sm);
+    std::string post = "name,surrogate_optimum,mean,sd,ci_lo,ci_hi,gauss_newton_std_error\n";
+    auto phys = [&](std::size_t k, double u) { return s.free[k].lo + u * (s.free[k].hi - s.free[k].lo); };
+    for (std::size_t k = 0; k < n && k < r.sur.post_mean.size(); ++k) {
+      const double range = s.free[k].hi - s.free[k].lo;
+      const double se = r.uncertainty.std_error.size() > k ? r.uncertainty.std_error[k] : std::nan("");
+      post += s.free[k].name() + "," + g(phys(k, r.sur.u_best[k])) + "," + g(phys(k, r.sur.post_mean[k])) + "," +
+              g(r.sur.post_sd[k] * range) + "," + g(phys(k, r.sur.ci_lo[k])) + "," + g(phys(k, r.sur.ci_hi[k])) +
+              "," + g(se) + "\n";
+    }
+    common::write_file_atomic(dir + "/posterior.csv", post);
+    std::string smp;
+    for (std::size_t k = 0; k < n; ++k) smp += (k ? "," : "") + s.free[k].name();
+    smp += "\n";
+    for (const auto& u : r.sur.samples) {
+      for (std::size_t k = 0; k < n; ++k) smp += (k ? "," : "") + g(phys(k, u[k]));
+      smp += "\n";
+    }
+    common::write_file_atomic(dir + "/posterior_samples.csv", smp);
   }
   // every invocation of this calibration (a killed one leaves no row; its finished cases are cached and
   // counted by the rerun as cached): simulations and wall time in all

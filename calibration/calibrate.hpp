@@ -11,6 +11,7 @@
 #include "calibration/morris.hpp"
 #include "calibration/objective.hpp"
 #include "calibration/sensitivity.hpp"
+#include "calibration/surrogate.hpp"
 
 namespace calib {
 
@@ -42,6 +43,10 @@ struct CalibrationResult {
   // Evaluations of the optimiser (and the start) whose every case finished. 0: there is no best point
   // (best is the start, J_best NaN) and the calibration failed.
   int successful_evaluations = 0;
+  // algorithm = surrogate: the design, rounds, surrogate optimum and posterior (unit coordinates; the
+  // tables convert to the parameters' units)
+  bool surrogate = false;
+  SurrogateResult sur;
 };
 
 CalibrationResult run_calibration(Evaluator& ev);

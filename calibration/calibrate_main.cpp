@@ -42,8 +42,8 @@ int main(int argc, char** argv) {
   std::string targets, base, config;
   std::vector<std::string> frees, sets;
   std::string algorithm, sensitivity;
-  int max_evals = 0, starts = 0, replicates = 0, trajectories = 0, restarts = -1;
-  double max_seconds = -1, xtol = -1, step = -1, fd = -1;
+  int max_evals = 0, starts = 0, replicates = 0, trajectories = 0, restarts = -1, initial_points = 0, batch = 0;
+  double max_seconds = -1, xtol = -1, step = -1, fd = -1, ei_stop = -1;
   bool dry = false, quiet = false;
   std::string packing;
   study::RunOptions ro;
@@ -57,7 +57,17 @@ int main(int argc, char** argv) {
       "--free", frees,
       "free parameter key=lo:hi[:start] (repeatable; default mu=0.2:1.0 and mu_r=0:0.7 ball-ball)");
   app.add_option("--set", sets, "override a config key in every case (repeatable)");
-  app.add_option("--algorithm", algorithm, "bobyqa (default), neldermead, cobyla, direct_l, crs2");
+  app.add_option("--algorithm", algorithm,
+                 "bobyqa (default), neldermead, cobyla, direct_l, crs2, or surrogate (Gaussian-process "
+                 "surrogate with expected-improvement infill and a posterior)");
+  app.add_option("--initial-points", initial_points, "surrogate: design size (default max(5 n, 6))")
+      ->check(cli_checks::at_least(3));
+  app.add_option("--batch", batch, "surrogate: infill points per round, run together (default 1)")
+      ->check(cli_checks::at_least(1));
+  app.add_option("--ei-stop", ei_stop,
+                 "surrogate: stop when the expected improvement of J is below this many noise sd of J "
+                 "(default 1)")
+      ->check(cli_checks::positive());
   app.add_option("--max-evals", max_evals, "optimiser evaluations (default 200)")
       ->check(cli_checks::at_least(1));
   app.add_option("--starts", starts, "multi-start: local runs from quasi-random starts (default 1)")
@@ -154,6 +164,9 @@ int main(int argc, char** argv) {
     // every value given is range-checked by its option (an invalid one is an error, never a default)
     if (app.count("--max-evals")) s.optimizer.max_evaluations = max_evals;
     if (app.count("--starts")) s.optimizer.starts = starts;
+    if (app.count("--initial-points")) s.surrogate.initial_points = initial_points;
+    if (app.count("--batch")) s.surrogate.batch = batch;
+    if (app.count("--ei-stop")) s.surrogate.ei_stop = ei_stop;
     if (app.count("--max-seconds")) s.optimizer.max_seconds = max_seconds;
     if (app.count("--xtol")) s.xtol = xtol;
     if (app.count("--initial-step")) s.initial_step = step;
@@ -235,6 +248,8 @@ int main(int argc, char** argv) {
           "\nalgorithm," + fs.optimizer.algorithm + "\nmax_evaluations," +
           std::to_string(fs.optimizer.max_evaluations) + "\nstarts," + std::to_string(fs.optimizer.starts) +
           "\nxtol," + std::to_string(fs.xtol) + "\ninitial_step," + std::to_string(fs.initial_step) +
+          "\ninitial_points," + std::to_string(fs.surrogate.initial_points) + "\nbatch," +
+          std::to_string(fs.surrogate.batch) + "\nei_stop," + std::to_string(fs.surrogate.ei_stop) +
           "\nsensitivity," + fs.sensitivity + "\nreplicates," + std::to_string(fs.replicates) + "\nfd_step," +
           std::to_string(fs.fd_step) + "\nrestarts," + std::to_string(fs.restarts) +
           "\nmorris_trajectories," + std::to_string(fs.morris_trajectories) + "\nmorris_levels," +

@@ -65,7 +65,7 @@ std::vector<std::size_t> CalibData::optimiser_rows() const {
   std::vector<std::size_t> rows;
   for (std::size_t r = 0; r < evals.rows.size(); ++r) {
     const std::string& p = evals.cell(r, "purpose");
-    if (p == "start" || p == "optimise") rows.push_back(r);
+    if (p == "start" || p == "optimise" || p == "design" || p == "infill" || p == "confirm") rows.push_back(r);
   }
   return rows;
 }
@@ -141,6 +141,13 @@ CalibData load_calibration(const std::string& dir, std::vector<std::string>& war
   d.have_sens = optional_table(dir, "sensitivity.csv", d.sens, warnings);
   d.have_corr = optional_table(dir, "correlation.csv", d.corr, warnings);
   d.have_morris = optional_table(dir, "morris.csv", d.morris, warnings);
+  if (d.meta.get("algorithm") == "surrogate") {
+    d.have_posterior = optional_table(dir, "posterior.csv", d.posterior, warnings) &&
+                       optional_table(dir, "posterior_samples.csv", d.samples, warnings);
+    optional_table(dir, "surrogate_rounds.csv", d.rounds, warnings);
+    optional_table(dir, "surrogate_metrics.csv", d.sur_metrics, warnings);
+    if (!d.have_posterior) warnings.push_back("algorithm = surrogate but posterior.csv is missing");
+  }
   const std::string sens = d.sensitivity();
   if (sens != "none" && sens != "?") {
     if (!d.have_sens) warnings.push_back("sensitivity = " + sens + " but sensitivity.csv is missing");
@@ -193,12 +200,12 @@ std::string section_summary(const CalibData& d) {
   std::set<std::string> cases;
   for (const auto& o : d.outputs) cases.insert(o.substr(0, o.rfind(':')));
   std::string purposes;
-  for (const char* p : {"start", "optimise", "noise", "jacobian", "morris"})
+  const std::vector<std::string> order{"start", "optimise", "design", "infill", "confirm", "noise", "jacobian", "morris"};
+  for (const auto& p : order)
     if (by_purpose.count(p))
       purposes += fmt::format("{}{} {}", purposes.empty() ? "" : ", ", by_purpose[p], p);
   for (const auto& [p, n] : by_purpose)
-    if (p != "start" && p != "optimise" && p != "noise" && p != "jacobian" && p != "morris")
-      purposes += fmt::format(", {} {}", n, p);
+    if (std::find(order.begin(), order.end(), p) == order.end()) purposes += fmt::format(", {} {}", n, p);
 
   std::string o = fmt::format("# Calibration `{}`\n\n{}\n\n", d.name, section_headings()[0]);
   std::string base = code(d.meta.get("base_file"));
@@ -445,6 +452,7 @@ void write_calibration_report(const std::string& calib_dir, const std::string& r
   std::string md = section_summary(d);
   md += section_objective(ctx);
   md += section_parameters(d);
+  md += section_posterior(ctx);
   md += section_fit(d);
   md += section_curves(ctx);
   md += section_sensitivity(ctx);

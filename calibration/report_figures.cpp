@@ -402,4 +402,82 @@ std::string section_curves(const Context& c) {
   return o + "\n" + figs;
 }
 
+std::string section_posterior(const Context& c) {
+  const CalibData& d = c.data;
+  if (d.meta.get("algorithm") != "surrogate") return "";
+  std::string o = "### The surrogate and the posterior\n\n";
+  o += "`--algorithm surrogate` (calibration/surrogate.hpp): a maximin Latin-hypercube design over the bounds, "
+       "one Gaussian process (Matérn 5/2, one length scale per parameter, constant mean, hyperparameters by "
+       "maximum likelihood) per target metric, whose fitted nugget is that metric's packing noise σ_noise; "
+       "infill at the largest expected improvement of J on the surrogate, where J uses "
+       "σ_eff² = σ_target² + σ_noise², until the expected improvement falls below the noise sd of J "
+       "(√(2 Σ σ_noise⁴/σ_eff⁴)) or the budget is spent; the best point is the minimiser of the surrogate's "
+       "E[J], then simulated (`confirm`). The posterior of the parameters (uniform prior over the bounds, "
+       "likelihood t_i ~ N(μ_i(p), σ_eff,i² + s_i(p)²), μ_i and s_i the GP's mean and sd) is sampled with a "
+       "random-walk Metropolis chain on the surrogate (no simulations).\n\n";
+  if (!d.rounds.rows.empty()) {
+    o += md_header({"round", "evaluations so far", "largest expected improvement", "stop threshold",
+                    "E[J] at the surrogate optimum"});
+    for (std::size_t r = 0; r < d.rounds.rows.size(); ++r)
+      o += md_row({d.rounds.cell(r, "round"), d.rounds.cell(r, "evaluations"),
+                   num(d.rounds.number(r, "expected_improvement"), 3), num(d.rounds.number(r, "threshold"), 3),
+                   num(d.rounds.number(r, "J_pred"), 4)});
+    o += fmt::format("\nTermination: `{}`.\n\n", d.result.get("termination", "?"));
+  }
+  if (!d.sur_metrics.rows.empty()) {
+    o += "Every target with the noise the surrogate fitted (σ_noise), the σ_eff that J uses, and the "
+         "surrogate's prediction at its optimum (± its own sd):\n\n";
+    o += md_header({"case", "metric", "target ± σ", "σ_noise (fitted)", "σ_eff", "surrogate prediction"});
+    for (std::size_t r = 0; r < d.sur_metrics.rows.size(); ++r)
+      o += md_row({d.sur_metrics.cell(r, "case"), d.sur_metrics.cell(r, "metric"),
+                   fmt::format("{} ± {}", num(d.sur_metrics.number(r, "target")),
+                               num(d.sur_metrics.number(r, "sigma"), 3)),
+                   num(d.sur_metrics.number(r, "noise_sd"), 3), num(d.sur_metrics.number(r, "sigma_eff"), 3),
+                   fmt::format("{} ± {}", num(d.sur_metrics.number(r, "predicted")),
+                               num(d.sur_metrics.number(r, "predicted_sd"), 3))});
+    o += "\n";
+  }
+  if (!d.have_posterior) return o + "posterior.csv is missing: no posterior.\n\n";
+  o += "Posterior of every parameter against the Gauss–Newton standard error at the confirmed best point "
+       "(— when the sensitivities were not computed):\n\n";
+  o += md_header({"parameter", "surrogate optimum", "posterior mean ± sd", "95 % credible interval",
+                  "Gauss–Newton ±1σ"});
+  for (std::size_t r = 0; r < d.posterior.rows.size(); ++r)
+    o += md_row({d.posterior.cell(r, "name"), num(d.posterior.number(r, "surrogate_optimum")),
+                 fmt::format("{} ± {}", num(d.posterior.number(r, "mean")), num(d.posterior.number(r, "sd"), 3)),
+                 fmt::format("[{}, {}]", num(d.posterior.number(r, "ci_lo")), num(d.posterior.number(r, "ci_hi"))),
+                 num(d.posterior.number(r, "gauss_newton_std_error"), 3)});
+  o += "\n";
+  const auto& names = d.samples.header;
+  if (names.size() < 2 || d.samples.rows.empty()) return o;
+  // pairwise scatter of the samples, one panel per pair (at most 3 pairs side by side)
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;
+  for (std::size_t a = 0; a < names.size(); ++a)
+    for (std::size_t b = a + 1; b < names.size() && pairs.size() < 3; ++b) pairs.emplace_back(a, b);
+  const auto script = [&](const std::string& svg) {
+    using common::gnuplot_quote;
+    std::string s = fmt::format(
+        "set encoding utf8\nset terminal svg size {},450 dynamic noenhanced font 'Helvetica,11' background "
+        "rgb 'white'\nset output {}\nset grid\n$post << EOD\n",
+        400 * pairs.size() + 100, gnuplot_quote(svg));
+    for (std::size_t r = 0; r < d.samples.rows.size(); ++r) {
+      for (std::size_t k = 0; k < names.size(); ++k)
+        s += fmt::format("{}{:.8g}", k ? " " : "", d.samples.number(r, names[k]));
+      s += "\n";
+    }
+    s += fmt::format("EOD\nset multiplot layout 1,{} title {}\n", pairs.size(),
+                     gnuplot_quote("posterior samples of the parameters (surrogate)"));
+    for (const auto& [a, b] : pairs)
+      s += "set xlabel " + gnuplot_quote(names[a]) + "\nset ylabel " + gnuplot_quote(names[b]) +
+           fmt::format("\nplot $post using {}:{} with dots lc rgb '#1f77b4' notitle\n", a + 1, b + 1);
+    return s + "unset multiplot\n";
+  };
+  o += c.plotter.render_script("posterior.svg", script,
+                               fmt::format("{} posterior samples (thinned chain) of every pair of parameters",
+                                           d.samples.rows.size()),
+                               c.warnings) +
+       "\n";
+  return o;
+}
+
 }  // namespace calib::report_detail

@@ -32,6 +32,9 @@ struct CalibData {
   bool have_params = false;
   common::CsvTable fit, sens, corr, morris;  // empty when the file is absent
   bool have_fit = false, have_sens = false, have_corr = false, have_morris = false;
+  // algorithm = surrogate (calibrate.cpp write_result_tables)
+  common::CsvTable posterior, samples, rounds, sur_metrics;
+  bool have_posterior = false;
   bool have_warnings_file = false;
   std::vector<std::string> calib_warnings;  // warnings.txt, one per non-empty line
   // totals over the case directories (every invocation, killed ones too): finished cases, the sum of their
@@ -68,6 +71,9 @@ struct Context {
 std::string section_summary(const CalibData& d);      // 1 (with the title)
 std::string section_objective(const Context& c);      // 2: J and parameters against the evaluation
 std::string section_parameters(const CalibData& d);   // 3
+// 3, continued, for algorithm = surrogate: its rounds, the noise it fitted per metric, the posterior
+// (credible intervals next to the Gauss-Newton errors) and a pairwise plot of the posterior samples
+std::string section_posterior(const Context& c);
 std::string section_fit(const CalibData& d);          // 4
 std::string section_curves(const Context& c);         // 5: q-gamma of the fitted cases, start and best
 std::string section_sensitivity(const Context& c);    // 6

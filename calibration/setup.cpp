@@ -103,6 +103,9 @@ void read_settings_file(const std::string& path, Settings& s) {
   s.restarts = static_cast<int>(cal->integer("restarts", s.restarts));
   s.morris_trajectories = static_cast<int>(cal->integer("morris_trajectories", s.morris_trajectories));
   s.morris_levels = static_cast<int>(cal->integer("morris_levels", s.morris_levels));
+  s.surrogate.initial_points = static_cast<int>(cal->integer("initial_points", s.surrogate.initial_points));
+  s.surrogate.batch = static_cast<int>(cal->integer("batch", s.surrogate.batch));
+  s.surrogate.ei_stop = cal->number("ei_stop", s.surrogate.ei_stop);
   if (auto set = cal->table("set")) {
     for (const auto& [k, node] : *root["calibration"]["set"].as_table()) {
       const std::string key(k.str());
@@ -177,7 +180,8 @@ void finish_settings(Settings& s) {
       if (s.free[j].key == f.key)
         throw InputError(f.origin, f.line, f.key, "given twice as a free parameter");
   }
-  const auto names = algorithm_names();
+  auto names = algorithm_names();
+  names.push_back("surrogate");
   if (std::find(names.begin(), names.end(), s.optimizer.algorithm) == names.end()) {
     std::string list;
     for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
@@ -200,6 +204,10 @@ void finish_settings(Settings& s) {
   need(s.replicates >= 2, "replicates", "must be >= 2 (the noise needs at least two packings)");
   need(s.fd_step > 0 && s.fd_step <= 0.5, "fd_step", "must be in (0, 0.5]: a fraction of each range");
   need(s.restarts >= 0, "restarts", "must be >= 0");
+  need(s.surrogate.initial_points == 0 || s.surrogate.initial_points >= 3, "initial_points",
+       "must be >= 3 (the surrogate needs three points), or 0 for the default max(5 n, 6)");
+  need(s.surrogate.batch >= 1, "batch", "must be >= 1");
+  need(s.surrogate.ei_stop >= 0, "ei_stop", "must be >= 0");
   need(s.morris_trajectories >= 2, "morris_trajectories", "must be >= 2");
   need(s.morris_levels >= 2 && s.morris_levels % 2 == 0, "morris_levels", "must be an even number >= 2");
   s.optimizer.xtol_rel = 0.0;

@@ -5,7 +5,10 @@
 //   [calibration]
 //   targets = "../targets/quick.csv"      # paths relative to this file
 //   base = "quick_base.toml"
-//   algorithm = "bobyqa"                  # see calib::algorithm_names()
+//   algorithm = "bobyqa"                  # see calib::algorithm_names(), or "surrogate"
+//   initial_points = 10                   # surrogate: design size (default max(5 n, 6))
+//   batch = 2                             # surrogate: infill points per round (default 1)
+//   ei_stop = 1.0                         # surrogate: stop when EI < ei_stop x noise sd of J
 //   max_evaluations = 40
 //   xtol = 0.01                           # stop when steps are below this fraction of every range
 //   initial_step = 0.25                   # first step, as a fraction of every range
@@ -25,6 +28,7 @@
 #include <vector>
 
 #include "calibration/optimizer.hpp"
+#include "calibration/surrogate.hpp"
 #include "dem/ringshear/config_toml.hpp"
 
 namespace calib {
@@ -50,6 +54,10 @@ struct Settings {
   std::vector<FreeParam> free;
   dem::ringshear::Overrides set;
   OptimizerOptions optimizer;  // in unit coordinates: every parameter scaled to [0, 1] over its bounds
+  // algorithm "surrogate" (calibration/surrogate.hpp): design size (0: max(5 n, 6)), infill points per
+  // round, stop when the expected improvement of J falls below ei_stop x the noise sd of J; the budget is
+  // optimizer.max_evaluations (design + infill)
+  SurrogateOptions surrogate;
   double xtol = 0.01;          // fraction of each range
   double initial_step = 0.25;  // fraction of each range
   // What every parameter set shares (common random numbers, see objective.hpp): "specimen" (the default,
