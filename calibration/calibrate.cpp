@@ -101,6 +101,28 @@ CalibrationResult run_calibration(Evaluator& ev) {
       return r;
     }
     r.termination = r.sur.termination;
+    // The packing noise. Under common random numbers every point shears the same specimens, so the GP's
+    // nugget is only the noise within one packing, while the targets come from other packings. Replicate
+    // packings (seed offsets 0 .. R-1) at the surrogate's optimum give the between-packing sd of every
+    // metric; the surrogate is refitted with sigma_i² + sd_i² (no new simulation), so that its optimum
+    // and posterior carry that noise (sigma_eff² = sigma_target² + sd² + nugget²).
+    {
+      std::vector<int> seeds;
+      for (int k = 0; k < s.replicates; ++k) seeds.push_back(k);
+      std::vector<std::vector<double>> rows;
+      for (const Evaluation& e : ev.evaluate_seeds(to_p(r.sur.u_best), seeds, "noise"))
+        if (e.ok) rows.push_back(e.y);
+      if (rows.size() >= 2) {
+        r.noise = replicate_noise(rows);
+        for (std::size_t i = 0; i < m; ++i)
+          st[i].sigma = std::sqrt(st[i].sigma * st[i].sigma + r.noise.sd[i] * r.noise.sd[i]);
+        surrogate_refit(r.sur, st, so);
+      } else {
+        r.warnings.push_back(
+            "fewer than two replicate packings finished at the surrogate's optimum: its J and "
+            "posterior ignore the packing noise");
+      }
+    }
     const Evaluation best = ev.evaluate({to_p(r.sur.u_best)}, "confirm")[0];
     r.best = best.p;
     r.J_best = best.J;
@@ -181,14 +203,17 @@ CalibrationResult run_calibration(Evaluator& ev) {
     // 3. noise of every metric over replicate packings at the optimum (seed offsets 0 .. R-1; 0 is cached)
     std::vector<int> seeds;
     for (int k = 0; k < s.replicates; ++k) seeds.push_back(k);
-    const auto reps = ev.evaluate_seeds(r.best, seeds, "noise");
-    std::vector<std::vector<double>> rows;
-    for (const auto& e : reps)
-      if (e.ok) rows.push_back(e.y);
-    if (rows.size() >= 2)
-      r.noise = replicate_noise(rows);
-    else
-      r.warnings.push_back("fewer than two replicate packings finished: no noise estimate");
+    // (the surrogate measured it already, at its first optimum)
+    if (!(r.surrogate && r.noise.n >= 2)) {
+      const auto reps = ev.evaluate_seeds(r.best, seeds, "noise");
+      std::vector<std::vector<double>> rows;
+      for (const auto& e : reps)
+        if (e.ok) rows.push_back(e.y);
+      if (rows.size() >= 2)
+        r.noise = replicate_noise(rows);
+      else
+        r.warnings.push_back("fewer than two replicate packings finished: no noise estimate");
+    }
 
     r.jacobian = jac.J;
     r.one_sided = jac.one_sided;
@@ -319,9 +344,9 @@ void write_result_tables(const Evaluator& ev, const CalibrationResult& r, const 
     for (std::size_t k = 0; k < n && k < r.sur.post_mean.size(); ++k) {
       const double range = s.free[k].hi - s.free[k].lo;
       const double se = r.uncertainty.std_error.size() > k ? r.uncertainty.std_error[k] : std::nan("");
-      post += s.free[k].name() + "," + g(phys(k, r.sur.u_best[k])) + "," + g(phys(k, r.sur.post_mean[k])) + "," +
-              g(r.sur.post_sd[k] * range) + "," + g(phys(k, r.sur.ci_lo[k])) + "," + g(phys(k, r.sur.ci_hi[k])) +
-              "," + g(se) + "\n";
+      post += s.free[k].name() + "," + g(phys(k, r.sur.u_best[k])) + "," + g(phys(k, r.sur.post_mean[k])) +
+              "," + g(r.sur.post_sd[k] * range) + "," + g(phys(k, r.sur.ci_lo[k])) + "," +
+              g(phys(k, r.sur.ci_hi[k])) + "," + g(se) + "\n";
     }
     common::write_file_atomic(dir + "/posterior.csv", post);
     std::string smp;

@@ -42,7 +42,8 @@ int main(int argc, char** argv) {
   std::string targets, base, config;
   std::vector<std::string> frees, sets;
   std::string algorithm, sensitivity;
-  int max_evals = 0, starts = 0, replicates = 0, trajectories = 0, restarts = -1, initial_points = 0, batch = 0;
+  int max_evals = 0, starts = 0, replicates = 0, trajectories = 0, restarts = -1, initial_points = 0,
+      batch = 0;
   double max_seconds = -1, xtol = -1, step = -1, fd = -1, ei_stop = -1;
   bool dry = false, quiet = false;
   std::string packing;

@@ -67,7 +67,8 @@ double GaussianProcess::log_likelihood_at(const Eigen::MatrixXd& X, const Eigen:
 GaussianProcess GaussianProcess::fit(const std::vector<std::vector<double>>& X, const std::vector<double>& y,
                                      const GpOptions& opt) {
   const std::size_t n = X.size();
-  if (n < 2 || y.size() != n) throw std::invalid_argument("GaussianProcess::fit: needs >= 2 points and one y each");
+  if (n < 2 || y.size() != n)
+    throw std::invalid_argument("GaussianProcess::fit: needs >= 2 points and one y each");
   const std::size_t d = X[0].size();
   if (d == 0) throw std::invalid_argument("GaussianProcess::fit: points have no coordinates");
   GaussianProcess gp;
@@ -76,7 +77,8 @@ GaussianProcess GaussianProcess::fit(const std::vector<std::vector<double>>& X, 
   for (std::size_t i = 0; i < n; ++i) {
     if (X[i].size() != d) throw std::invalid_argument("GaussianProcess::fit: points of different dimensions");
     for (std::size_t k = 0; k < d; ++k) {
-      if (!std::isfinite(X[i][k])) throw std::invalid_argument("GaussianProcess::fit: a non-finite coordinate");
+      if (!std::isfinite(X[i][k]))
+        throw std::invalid_argument("GaussianProcess::fit: a non-finite coordinate");
       gp.X_(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) = X[i][k];
     }
     if (!std::isfinite(y[i])) throw std::invalid_argument("GaussianProcess::fit: a non-finite response");
@@ -164,7 +166,8 @@ GaussianProcess GaussianProcess::fit(const std::vector<std::vector<double>>& X, 
 
 void GaussianProcess::factorise() {
   llt_.compute(covariance(X_, length_, sigma_f_, sigma_n_));
-  if (llt_.info() != Eigen::Success) throw std::runtime_error("GaussianProcess: covariance not positive definite");
+  if (llt_.info() != Eigen::Success)
+    throw std::runtime_error("GaussianProcess: covariance not positive definite");
   const Eigen::VectorXd one = Eigen::VectorXd::Ones(X_.rows());
   kinv1_ = llt_.solve(one);
   one_kinv1_ = kinv1_.sum();

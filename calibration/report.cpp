@@ -65,7 +65,8 @@ std::vector<std::size_t> CalibData::optimiser_rows() const {
   std::vector<std::size_t> rows;
   for (std::size_t r = 0; r < evals.rows.size(); ++r) {
     const std::string& p = evals.cell(r, "purpose");
-    if (p == "start" || p == "optimise" || p == "design" || p == "infill" || p == "confirm") rows.push_back(r);
+    if (p == "start" || p == "optimise" || p == "design" || p == "infill" || p == "confirm")
+      rows.push_back(r);
   }
   return rows;
 }
@@ -200,7 +201,8 @@ std::string section_summary(const CalibData& d) {
   std::set<std::string> cases;
   for (const auto& o : d.outputs) cases.insert(o.substr(0, o.rfind(':')));
   std::string purposes;
-  const std::vector<std::string> order{"start", "optimise", "design", "infill", "confirm", "noise", "jacobian", "morris"};
+  const std::vector<std::string> order{"start",   "optimise", "design",   "infill",
+                                       "confirm", "noise",    "jacobian", "morris"};
   for (const auto& p : order)
     if (by_purpose.count(p))
       purposes += fmt::format("{}{} {}", purposes.empty() ? "" : ", ", by_purpose[p], p);

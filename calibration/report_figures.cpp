@@ -406,7 +406,8 @@ std::string section_posterior(const Context& c) {
   const CalibData& d = c.data;
   if (d.meta.get("algorithm") != "surrogate") return "";
   std::string o = "### The surrogate and the posterior\n\n";
-  o += "`--algorithm surrogate` (calibration/surrogate.hpp): a maximin Latin-hypercube design over the bounds, "
+  o += "`--algorithm surrogate` (calibration/surrogate.hpp): a maximin Latin-hypercube design over the "
+       "bounds, "
        "one Gaussian process (Matérn 5/2, one length scale per parameter, constant mean, hyperparameters by "
        "maximum likelihood) per target metric, whose fitted nugget is that metric's packing noise σ_noise; "
        "infill at the largest expected improvement of J on the surrogate, where J uses "
@@ -420,8 +421,8 @@ std::string section_posterior(const Context& c) {
                     "E[J] at the surrogate optimum"});
     for (std::size_t r = 0; r < d.rounds.rows.size(); ++r)
       o += md_row({d.rounds.cell(r, "round"), d.rounds.cell(r, "evaluations"),
-                   num(d.rounds.number(r, "expected_improvement"), 3), num(d.rounds.number(r, "threshold"), 3),
-                   num(d.rounds.number(r, "J_pred"), 4)});
+                   num(d.rounds.number(r, "expected_improvement"), 3),
+                   num(d.rounds.number(r, "threshold"), 3), num(d.rounds.number(r, "J_pred"), 4)});
     o += fmt::format("\nTermination: `{}`.\n\n", d.result.get("termination", "?"));
   }
   if (!d.sur_metrics.rows.empty()) {
@@ -443,10 +444,11 @@ std::string section_posterior(const Context& c) {
   o += md_header({"parameter", "surrogate optimum", "posterior mean ± sd", "95 % credible interval",
                   "Gauss–Newton ±1σ"});
   for (std::size_t r = 0; r < d.posterior.rows.size(); ++r)
-    o += md_row({d.posterior.cell(r, "name"), num(d.posterior.number(r, "surrogate_optimum")),
-                 fmt::format("{} ± {}", num(d.posterior.number(r, "mean")), num(d.posterior.number(r, "sd"), 3)),
-                 fmt::format("[{}, {}]", num(d.posterior.number(r, "ci_lo")), num(d.posterior.number(r, "ci_hi"))),
-                 num(d.posterior.number(r, "gauss_newton_std_error"), 3)});
+    o += md_row(
+        {d.posterior.cell(r, "name"), num(d.posterior.number(r, "surrogate_optimum")),
+         fmt::format("{} ± {}", num(d.posterior.number(r, "mean")), num(d.posterior.number(r, "sd"), 3)),
+         fmt::format("[{}, {}]", num(d.posterior.number(r, "ci_lo")), num(d.posterior.number(r, "ci_hi"))),
+         num(d.posterior.number(r, "gauss_newton_std_error"), 3)});
   o += "\n";
   const auto& names = d.samples.header;
   if (names.size() < 2 || d.samples.rows.empty()) return o;

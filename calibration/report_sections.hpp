@@ -68,9 +68,9 @@ struct Context {
   std::vector<std::string>& warnings;
 };
 
-std::string section_summary(const CalibData& d);      // 1 (with the title)
-std::string section_objective(const Context& c);      // 2: J and parameters against the evaluation
-std::string section_parameters(const CalibData& d);   // 3
+std::string section_summary(const CalibData& d);     // 1 (with the title)
+std::string section_objective(const Context& c);     // 2: J and parameters against the evaluation
+std::string section_parameters(const CalibData& d);  // 3
 // 3, continued, for algorithm = surrogate: its rounds, the noise it fitted per metric, the posterior
 // (credible intervals next to the Gauss-Newton errors) and a pairwise plot of the posterior samples
 std::string section_posterior(const Context& c);

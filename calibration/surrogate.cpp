@@ -77,7 +77,8 @@ std::vector<std::vector<double>> maximin_lhs(int n, int d, unsigned seed, int tr
   std::vector<std::vector<double>> best;
   double best_min = -1;
   for (int t = 0; t < std::max(1, tries); ++t) {
-    std::vector<std::vector<double>> pts(static_cast<std::size_t>(n), std::vector<double>(static_cast<std::size_t>(d)));
+    std::vector<std::vector<double>> pts(static_cast<std::size_t>(n),
+                                         std::vector<double>(static_cast<std::size_t>(d)));
     for (int k = 0; k < d; ++k) {
       std::vector<int> perm(static_cast<std::size_t>(n));
       std::iota(perm.begin(), perm.end(), 0);
@@ -274,14 +275,47 @@ void sample_posterior(const SurrogateModel& m, const std::vector<double>& u0, co
   for (std::size_t j = 0; j < chain.size(); j += stride) r.samples.push_back(chain[j]);
 }
 
+namespace {
+// The answer of a fitted surrogate: E[J] and every metric at its optimum (r.u_best, found here unless
+// keep_optimum), the fitted noise, and the posterior.
+void finish_surrogate(const SurrogateModel& m, const SurrogateOptions& opt, SurrogateResult& r) {
+  r.J_pred = m.expected_J(r.u_best);
+  r.y_pred.clear();
+  r.y_sd.clear();
+  r.noise_sd.clear();
+  r.sigma_eff.clear();
+  for (std::size_t i = 0; i < m.gps.size(); ++i) {
+    const GpPrediction p = m.gps[i].predict(r.u_best);
+    r.y_pred.push_back(p.mean);
+    r.y_sd.push_back(p.sd);
+    r.noise_sd.push_back(m.gps[i].noise_sd());
+    r.sigma_eff.push_back(m.sigma_eff[i]);
+  }
+  r.length_scales_first = m.gps.front().length_scales();
+  sample_posterior(m, r.u_best, opt, r);
+}
+}  // namespace
+
+void surrogate_refit(SurrogateResult& r, const std::vector<SurrogateTarget>& targets,
+                     const SurrogateOptions& opt) {
+  if (r.points.empty()) throw std::invalid_argument("surrogate_refit: no points");
+  const SurrogateModel m = fit_surrogate(r.points, r.metrics, targets);
+  const int d = static_cast<int>(r.points.front().size());
+  r.u_best = minimise_on_unit_cube([&](const std::vector<double>& u) { return m.expected_J(u); }, d);
+  finish_surrogate(m, opt, r);
+}
+
 SurrogateResult surrogate_calibrate(const MetricBatchFn& model, const std::vector<SurrogateTarget>& targets,
                                     int d, const SurrogateOptions& opt) {
-  if (d < 1 || targets.empty()) throw std::invalid_argument("surrogate_calibrate: no parameters or no targets");
+  if (d < 1 || targets.empty())
+    throw std::invalid_argument("surrogate_calibrate: no parameters or no targets");
   SurrogateResult r;
-  const int n0 = std::min(opt.max_evaluations, opt.initial_points > 0 ? opt.initial_points : std::max(5 * d, 6));
+  const int n0 =
+      std::min(opt.max_evaluations, opt.initial_points > 0 ? opt.initial_points : std::max(5 * d, 6));
   auto run = [&](const std::vector<std::vector<double>>& pts) {
     const auto rows = model(pts);
-    if (rows.size() != pts.size()) throw std::runtime_error("surrogate_calibrate: the model returned the wrong count");
+    if (rows.size() != pts.size())
+      throw std::runtime_error("surrogate_calibrate: the model returned the wrong count");
     for (std::size_t j = 0; j < pts.size(); ++j) {
       r.points.push_back(pts[j]);
       r.metrics.push_back(rows[j]);
@@ -333,7 +367,8 @@ SurrogateResult surrogate_calibrate(const MetricBatchFn& model, const std::vecto
         for (std::size_t k = 0; k < u.size(); ++k) u[k] = halton(j, kPrimes[k % 14]);
         cand.emplace_back(-negEI(u), u);
       }
-      std::stable_sort(cand.begin(), cand.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+      std::stable_sort(cand.begin(), cand.end(),
+                       [](const auto& x, const auto& y) { return x.first > y.first; });
       for (const auto& [ei, u] : cand) {
         if (static_cast<int>(infill.size()) >= want || ei < round.threshold) break;
         bool far = true;
@@ -343,16 +378,7 @@ SurrogateResult surrogate_calibrate(const MetricBatchFn& model, const std::vecto
     }
     run(infill);
   }
-  r.J_pred = m.expected_J(r.u_best);
-  for (std::size_t i = 0; i < targets.size(); ++i) {
-    const GpPrediction p = m.gps[i].predict(r.u_best);
-    r.y_pred.push_back(p.mean);
-    r.y_sd.push_back(p.sd);
-    r.noise_sd.push_back(m.gps[i].noise_sd());
-    r.sigma_eff.push_back(m.sigma_eff[i]);
-  }
-  r.length_scales_first = m.gps.front().length_scales();
-  sample_posterior(m, r.u_best, opt, r);
+  finish_surrogate(m, opt, r);
   return r;
 }
 

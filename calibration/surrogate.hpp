@@ -26,7 +26,7 @@
 namespace calib {
 
 struct SurrogateOptions {
-  int initial_points = 0;   // design size; 0: max(5 d, 6)
+  int initial_points = 0;    // design size; 0: max(5 d, 6)
   int max_evaluations = 40;  // design + infill
   int batch = 1;             // infill points per round (the k best EI maxima, kept apart by 0.05)
   double ei_stop = 1.0;      // stop when EI < ei_stop x noise sd of J ...
@@ -43,7 +43,8 @@ struct SurrogateTarget {
 
 // Metrics at each point (unit coordinates): one row per point, one value per target, NaN where a point
 // failed (the whole point is then left out of the surrogate).
-using MetricBatchFn = std::function<std::vector<std::vector<double>>(const std::vector<std::vector<double>>&)>;
+using MetricBatchFn =
+    std::function<std::vector<std::vector<double>>(const std::vector<std::vector<double>>&)>;
 
 struct SurrogateRound {
   int evaluations = 0;   // model evaluations so far
@@ -53,16 +54,16 @@ struct SurrogateRound {
 };
 
 struct SurrogateResult {
-  std::vector<std::vector<double>> points;  // every evaluated point, unit coordinates, in order
+  std::vector<std::vector<double>> points;   // every evaluated point, unit coordinates, in order
   std::vector<std::vector<double>> metrics;  // their rows
   int design_points = 0;
   std::vector<SurrogateRound> rounds;
-  std::string termination;   // "expected improvement below the noise" | "evaluation budget spent"
-  std::vector<double> u_best;                // minimiser of E[J] on the final surrogate
-  double J_pred = 0;                         // E[J] there
-  std::vector<double> y_pred, y_sd;          // per metric at u_best (GP mean and sd)
-  std::vector<double> noise_sd, sigma_eff;   // per metric: the GP's nugget, sqrt(sigma² + noise²)
-  std::vector<double> length_scales_first;   // of the first metric's GP (diagnostics)
+  std::string termination;           // "expected improvement below the noise" | "evaluation budget spent"
+  std::vector<double> u_best;        // minimiser of E[J] on the final surrogate
+  double J_pred = 0;                 // E[J] there
+  std::vector<double> y_pred, y_sd;  // per metric at u_best (GP mean and sd)
+  std::vector<double> noise_sd, sigma_eff;  // per metric: the GP's nugget, sqrt(sigma² + noise²)
+  std::vector<double> length_scales_first;  // of the first metric's GP (diagnostics)
   // posterior (unit coordinates)
   std::vector<std::vector<double>> samples;  // thinned chain (at most 2000 samples)
   std::vector<double> post_mean, post_sd, ci_lo, ci_hi;
@@ -99,6 +100,12 @@ std::vector<double> minimise_on_unit_cube(const std::function<double(const std::
 // The whole procedure (design, infill, optimum, posterior). d >= 1 parameters.
 SurrogateResult surrogate_calibrate(const MetricBatchFn& model, const std::vector<SurrogateTarget>& targets,
                                     int d, const SurrogateOptions& opt = {});
+
+// Refits the surrogate of a finished run on its points with other targets (their sigma widened by the
+// packing noise measured on replicates, say): a new optimum, its predictions and the posterior; no model
+// evaluation. The rounds and the termination are kept.
+void surrogate_refit(SurrogateResult& r, const std::vector<SurrogateTarget>& targets,
+                     const SurrogateOptions& opt = {});
 
 // Posterior sampling alone, on a fitted surrogate (used by surrogate_calibrate).
 void sample_posterior(const SurrogateModel& m, const std::vector<double>& u0, const SurrogateOptions& opt,

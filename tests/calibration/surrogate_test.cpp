@@ -2,13 +2,14 @@
 // interpolation of an analytic function, the fitted noise of a noisy one, the likelihood against a direct
 // computation, the Latin-hypercube property, the posterior of a linear-Gaussian problem against its
 // closed form, and recovery of known parameters of a noisy nonlinear model.
+#include "calibration/surrogate.hpp"
+
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdint>
 #include <random>
 
 #include "calibration/gp.hpp"
-#include "calibration/surrogate.hpp"
 
 namespace {
 
