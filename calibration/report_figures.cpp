@@ -426,16 +426,24 @@ std::string section_posterior(const Context& c) {
     o += fmt::format("\nTermination: `{}`.\n\n", d.result.get("termination", "?"));
   }
   if (!d.sur_metrics.rows.empty()) {
-    o += "Every target with the noise the surrogate fitted (σ_noise), the σ_eff that J uses, and the "
-         "surrogate's prediction at its optimum (± its own sd):\n\n";
-    o += md_header({"case", "metric", "target ± σ", "σ_noise (fitted)", "σ_eff", "surrogate prediction"});
-    for (std::size_t r = 0; r < d.sur_metrics.rows.size(); ++r)
+    o +=
+        "Every target with its noise: the sd over the replicate packings at the surrogate's first optimum "
+        "(the between-packing noise, which the targets' own packings also carry), the GP's nugget (the noise "
+        "within the one shared packing of the common random numbers), the σ_eff that the surrogate's J "
+        "uses (√(σ² + replicate sd² + nugget²)), and the surrogate's prediction at its optimum (± its own "
+        "sd):\n\n";
+    o += md_header(
+        {"case", "metric", "target ± σ", "replicate sd", "GP nugget", "σ_eff", "surrogate prediction"});
+    for (std::size_t r = 0; r < d.sur_metrics.rows.size(); ++r) {
+      const double rep = d.have_fit && r < d.fit.rows.size() ? d.fit.number(r, "noise_sd") : std::nan("");
       o += md_row({d.sur_metrics.cell(r, "case"), d.sur_metrics.cell(r, "metric"),
                    fmt::format("{} ± {}", num(d.sur_metrics.number(r, "target")),
                                num(d.sur_metrics.number(r, "sigma"), 3)),
-                   num(d.sur_metrics.number(r, "noise_sd"), 3), num(d.sur_metrics.number(r, "sigma_eff"), 3),
+                   num(rep, 3), num(d.sur_metrics.number(r, "noise_sd"), 3),
+                   num(d.sur_metrics.number(r, "sigma_eff"), 3),
                    fmt::format("{} ± {}", num(d.sur_metrics.number(r, "predicted")),
                                num(d.sur_metrics.number(r, "predicted_sd"), 3))});
+    }
     o += "\n";
   }
   if (!d.have_posterior) return o + "posterior.csv is missing: no posterior.\n\n";

@@ -128,8 +128,20 @@ bool run_until(World& w, double t_max, std::int64_t chunk, Done&& done, Each&& e
     const double now = omp_get_wtime();
     if (hooks.progress && now - last > 2.0) {
       last = now;
-      hooks.progress(phase + fmt(": t = %.4f s, unbalanced ratio %.2e, %.0f steps/s", w.time,
-                                 unbalanced_force_ratio(w), double(steps - s0) / (now - wall0)));
+      // the fastest ball: a specimen that is being agitated (not settling) shows here first
+      double vmax2 = 0;
+      Index fastest = 0;
+      for (Index i = 0; i < w.particles.size(); ++i)
+        if (w.particles.v[i].squaredNorm() > vmax2) {
+          vmax2 = w.particles.v[i].squaredNorm();
+          fastest = i;
+        }
+      const Vec3 xf = w.particles.size() > 0 ? w.particles.x[fastest] : Vec3::Zero();
+      hooks.progress(phase +
+                     fmt(": t = %.4f s, unbalanced ratio %.2e, fastest ball %.3g m/s", w.time,
+                         unbalanced_force_ratio(w), std::sqrt(vmax2)) +
+                     fmt(" at r %.2f z %.2f mm, %.0f steps/s", 1e3 * std::hypot(xf.x(), xf.y()), 1e3 * xf.z(),
+                         double(steps - s0) / (now - wall0)));
     }
   }
   return false;
