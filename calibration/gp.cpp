@@ -7,6 +7,8 @@
 #include <nlopt.hpp>
 #include <stdexcept>
 
+#include "calibration/halton.hpp"
+
 namespace calib {
 
 namespace {
@@ -35,16 +37,6 @@ Eigen::MatrixXd covariance(const Eigen::MatrixXd& X, const std::vector<double>& 
   }
   return K;
 }
-
-double halton(int index, int base) {
-  double f = 1.0, r = 0.0;
-  for (int i = index; i > 0; i /= base) {
-    f /= base;
-    r += f * (i % base);
-  }
-  return r;
-}
-constexpr int kPrimes[] = {2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43};
 
 }  // namespace
 
@@ -132,7 +124,7 @@ GaussianProcess GaussianProcess::fit(const std::vector<std::vector<double>>& X, 
         const double mid = k < d ? std::log(0.3) : (k == d ? 0.0 : std::log(std::max(0.1, noise_floor)));
         h[k] = std::clamp(mid, lo[k], hi[k]);
       } else {  // then a Halton set over the bounds
-        h[k] = lo[k] + halton(s, kPrimes[k % 14]) * (hi[k] - lo[k]);
+        h[k] = lo[k] + halton_coordinate(s, k) * (hi[k] - lo[k]);
       }
     }
     nlopt::opt o(nlopt::LN_BOBYQA, static_cast<unsigned>(nh));

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "calibration/halton.hpp"
+
 namespace calib {
 
 namespace {
@@ -37,17 +39,6 @@ std::string reason(nlopt::result r) {
       return "failure (" + std::to_string(static_cast<int>(r)) + ")";
   }
 }
-
-// Halton sequence in the unit cube (bases 2, 3, 5, ...): deterministic multi-start points.
-double halton(int index, int base) {
-  double f = 1.0, r = 0.0;
-  for (int i = index; i > 0; i /= base) {
-    f /= base;
-    r += f * (i % base);
-  }
-  return r;
-}
-constexpr int kPrimes[] = {2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37};
 
 OptimizerResult run_once(const Objective& f, std::vector<double> x0, const std::vector<double>& lo,
                          const std::vector<double>& hi, const OptimizerOptions& opt, nlopt::algorithm algo,
@@ -114,7 +105,7 @@ OptimizerResult minimize(const Objective& f, std::vector<double> x0, const std::
     std::vector<double> start = x0;
     if (s > 0)
       for (std::size_t k = 0; k < x0.size(); ++k)
-        start[k] = lower[k] + (upper[k] - lower[k]) * halton(s, kPrimes[k % 12]);
+        start[k] = lower[k] + (upper[k] - lower[k]) * halton_coordinate(s, k);
     const int budget = std::max(1, (opt.max_evaluations - used) / (starts - s));
     OptimizerResult r = run_once(f, start, lower, upper, opt, it->second, budget);
     used += r.evaluations;

@@ -9,6 +9,8 @@
 #include <random>
 #include <stdexcept>
 
+#include "calibration/halton.hpp"
+
 namespace calib {
 
 namespace {
@@ -40,16 +42,6 @@ class Rng {
   bool has_spare_ = false;
   double spare_ = 0;
 };
-
-double halton(int index, int base) {
-  double f = 1.0, r = 0.0;
-  for (int i = index; i > 0; i /= base) {
-    f /= base;
-    r += f * (i % base);
-  }
-  return r;
-}
-constexpr int kPrimes[] = {2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43};
 
 double distance2(const std::vector<double>& a, const std::vector<double>& b) {
   double s = 0;
@@ -174,7 +166,7 @@ std::vector<double> minimise_on_unit_cube(const std::function<double(const std::
   std::vector<std::pair<double, std::vector<double>>> c;
   for (int j = 1; j <= candidates; ++j) {
     std::vector<double> u(D);
-    for (std::size_t k = 0; k < D; ++k) u[k] = halton(j, kPrimes[k % 14]);
+    for (std::size_t k = 0; k < D; ++k) u[k] = halton_coordinate(j, k);
     c.emplace_back(f(u), u);
   }
   std::stable_sort(c.begin(), c.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -364,7 +356,7 @@ SurrogateResult surrogate_calibrate(const MetricBatchFn& model, const std::vecto
       std::vector<std::pair<double, std::vector<double>>> cand;
       for (int j = 1; j <= 1000; ++j) {
         std::vector<double> u(static_cast<std::size_t>(d));
-        for (std::size_t k = 0; k < u.size(); ++k) u[k] = halton(j, kPrimes[k % 14]);
+        for (std::size_t k = 0; k < u.size(); ++k) u[k] = halton_coordinate(j, k);
         cand.emplace_back(-negEI(u), u);
       }
       std::stable_sort(cand.begin(), cand.end(),
