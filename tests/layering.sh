@@ -2,7 +2,7 @@
 # Each layer includes only the layers it links (every target shares the one include root, the project
 # directory, so the compiler alone would not stop an upward include). Layers, bottom up, as linked in
 # the CMakeLists: common; the engine (dem/*.hpp); dem_scene and ringshear on the engine; the dem tool;
-# study on ringshear; the calibration math (optimizer, morris, sensitivity: nothing of ours); the
+# study on ringshear; the calibration math (optimizer, morris, sensitivity, gp, surrogate, halton: nothing of ours); the
 # calibrator on study. Fails listing every include that reaches a layer not linked.
 set -u
 root=${1:-.}
@@ -30,8 +30,8 @@ check "$(ls dem/tools/*.cpp dem/tools/*.hpp)" "$engine|$common|^dem/scene/|^dem/
 cli='^dem/tools/cli_checks\.hpp$'
 check "$(ls study/*.cpp study/*.hpp | grep -v '_main\.cpp$')" "$engine|$common|^dem/ringshear/|^study/"
 check "study/study_main.cpp" "$engine|$common|^dem/ringshear/|^study/|$cli"
-math='^calibration/(optimizer|morris|sensitivity)\.hpp$'
-check "$(ls calibration/{optimizer,morris,sensitivity}.{cpp,hpp})" "$math"
+math='^calibration/(optimizer|morris|sensitivity|halton|gp|surrogate)\.hpp$'
+check "$(ls calibration/{optimizer,morris,sensitivity,gp,surrogate}.{cpp,hpp} calibration/halton.hpp)" "$math"
 check "$(ls calibration/*.cpp calibration/*.hpp | grep -v '_main\.cpp$')" "$engine|$common|^dem/ringshear/|^study/|^calibration/"
 check "calibration/calibrate_main.cpp" "$engine|$common|^dem/ringshear/|^study/|^calibration/|$cli"
 # the engine's own headers name no client layer, and the two checks above can fail:
