@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <utility>
 
 namespace dem {
@@ -53,10 +54,22 @@ double stable_timestep(double m_min, const ContactModel& m, double safety, int m
                              c_of(m.ball_wall.beta_s, m.ball_wall.ks, m_min));
   const double cn = std::max(c_of(m.ball_ball.beta_n, m.ball_ball.kn, 0.5 * m_min),
                              c_of(m.ball_wall.beta_n, m.ball_wall.kn, m_min));
-  const double lambda_rot = max_contacts * (10.0 / 3.0) * cs / m_min;
-  const double lambda_trans = max_contacts * (2.0 / 3.0 * cn + 4.0 / 3.0 * cs) / m_min;
-  const double lambda = std::max(lambda_rot, lambda_trans);
-  return lambda > 0.0 ? std::min(dt_spring, 2.0 / lambda) : dt_spring;
+  if (max_contacts < 1) throw DemError("stable_timestep: max_contacts must be at least 1");
+  const double n = max_contacts;
+  // each mode: damping rate lambda and spring rate omega^2 of the same contacts; leapfrog with the
+  // lagged half-step velocity in the dashpot is stable while lambda dt + omega^2 dt^2 / 2 < 2
+  auto limit = [](double lambda, double omega2) {
+    if (!(lambda > 0.0)) return std::numeric_limits<double>::infinity();
+    if (!(omega2 > 0.0)) return 2.0 / lambda;
+    return (std::sqrt(lambda * lambda + 4.0 * omega2) - lambda) / omega2;
+  };
+  // the many-contact modes are those of the ball-ball network (a ball touches a few walls at most; their
+  // stiffness is covered by dt_spring), so their spring rates use the ball-ball stiffnesses
+  const double ks = m.ball_ball.ks, kn = m.ball_ball.kn;
+  const double dt_rot = limit(n * (10.0 / 3.0) * cs / m_min, n * (10.0 / 3.0) * ks / m_min);
+  const double dt_trans =
+      limit(n * (2.0 / 3.0 * cn + 4.0 / 3.0 * cs) / m_min, n * (2.0 / 3.0 * kn + 4.0 / 3.0 * ks) / m_min);
+  return std::min({dt_spring, dt_rot, dt_trans});
 }
 
 std::string timestep_limit_error(double dt, double m_min, const ContactModel& m) {

@@ -52,17 +52,23 @@ void validate(const ContactModel& m);
 // ball-wall), L = R1 + R2 (ball-wall: L = R_ball); k_s = k_n / kappa*. Pass r2 <= 0 for ball-wall.
 LinearParams from_deformability(double emod, double kratio, double r1, double r2, LinearParams base);
 
-// Automatic timestep: the smaller of
+// Automatic timestep: the smallest of
 //   safety * sqrt(m_min / k_max), k_max the largest normal or shear stiffness in play (safety 0.2 is a
 //   tenth of the undamped central-difference limit 2 sqrt(m/k); the coupled translation-rotation shear
 //   mode omega_t = sqrt(3.5 k_s/m) is well inside that margin), and
-//   2 / lambda, the explicit-integration limit of the dashpots' overdamped modes for a ball with
-//   max_contacts contacts: co-rotating neighbours slide past each other at 2 R omega, the shear
-//   dashpots' torque decays spin at lambda_rot = N (10/3) c_s / m (2/3 from projecting on random contact
-//   planes); the checkerboard translation mode decays at N (2/3 c_n + 4/3 c_s) / m.
-// With Table 1 (beta 0.7 ball-ball) and N = 10 the two limits nearly coincide: 1.50e-6 vs 1.51e-6 s for a
-// 3 mm ball. Exceeding N co-rotating contacts per ball is what makes a dashpot-heavy packing blow up.
-double stable_timestep(double m_min, const ContactModel& m, double safety = 0.2, int max_contacts = 10);
+//   the explicit-integration limit of the modes of a ball with max_contacts ball-ball contacts, whose
+//   dashpots make them overdamped: in uniform co-rotation neighbours slide past each other at 2 R omega,
+//   so the shear dashpots decay spin at lambda_rot = N (10/3) c_s / m (2/3 from projecting on the contact
+//   planes: exact for the 12 contacts of a face-centred-cubic ball) with spring rate
+//   omega^2 = N (10/3) k_s / m; the checkerboard translation mode has lambda = N (2/3 c_n + 4/3 c_s) / m.
+//   Leapfrog with the dashpot on the lagged half-step velocity keeps a mode stable while
+//   lambda dt + omega^2 dt^2 / 2 < 2 (its characteristic root at -1), so dt is that equation's root.
+// max_contacts = 12, the most equal spheres can touch (kissing number), makes any monodisperse packing
+// safe. With Table 1 (beta 0.7 ball-ball) that limit, 1.22e-6 s for a 3 mm ball, is below the wall
+// stiffness's 1.50e-6 s: a ball that gathers 10 or more co-rotating contacts under 500 kPa blew up at
+// 1.50e-6 s (its spin grew 6x per 100 steps from the step it gained its 10th contact). Polydisperse
+// packings can exceed 12 around their largest balls: raise max_contacts for them.
+double stable_timestep(double m_min, const ContactModel& m, double safety = 0.2, int max_contacts = 12);
 
 // An explicit timestep's check against the largest one accepted: a quarter of the undamped single-contact
 // limit 2 sqrt(m/k), or the dashpot limit (stable_timestep with safety 0.5). "" when dt is within it,

@@ -104,6 +104,8 @@ struct OutputConfig {
 struct NumericsConfig {
   double timestep_safety = 0.2;    // dt = safety sqrt(m_min / k_max)
   double dt = 0.0;                 // explicit timestep [s], 0 = automatic
+  int max_contacts_per_ball = 12;  // ball-ball contacts the automatic dt's dashpot limit allows for
+                                   // (stable_timestep; 12 = the most equal spheres can touch)
   double skin_factor = 0.3;        // Verlet skin / radius
   double max_overlap_ratio = 0.5;  // guard: stop if an overlap exceeds this fraction of a radius (Table 1 b-b
                                    // stiffness gives ~2 % mean, ~15 % peak at 200 kPa)

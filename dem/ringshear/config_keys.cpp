@@ -16,7 +16,7 @@ namespace {
 
 // Bump when the preparation protocol changes, so that cached specimens of an older protocol are not
 // reused.
-const std::string kPreparationVersion = "prep-3\n";
+const std::string kPreparationVersion = "prep-4\n";  // prep-4: dt for 12 contacts per ball
 
 std::string hex_hash(const std::string& s) {
   char b[17];

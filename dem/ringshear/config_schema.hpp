@@ -151,6 +151,7 @@ void visit_fields(V& v, RingShearConfig& c) {
   v.section("numerics", Phase::deposit);
   v.number("timestep_safety", c.numerics.timestep_safety, 1.0, Range{0.0, 1.0, true, false});
   v.number("dt_s", c.numerics.dt, 1.0, kNonNegative);
+  v.integer("max_contacts_per_ball", c.numerics.max_contacts_per_ball, between(1, 100));
   v.number("skin_factor", c.numerics.skin_factor, 1.0, Range{0.0, 2.0, true, false});
   v.number("max_overlap_ratio", c.numerics.max_overlap_ratio, 1.0, Range{0.0, 1.0, true, false},
            Phase::shear);  // a guard of the shear phase only

@@ -24,7 +24,8 @@ WorkEstimate estimate_work(const RingShearConfig& c) {
   const double r_min = r0 * (1.0 - c.specimen.radius_spread);
   const double m_min = c.specimen.density * 4.0 / 3.0 * kPi * r_min * r_min * r_min;
   e.dt = c.numerics.dt > 0.0 ? c.numerics.dt
-                             : stable_timestep(m_min, c.contact_model(true), c.numerics.timestep_safety);
+                             : stable_timestep(m_min, c.contact_model(true), c.numerics.timestep_safety,
+                                               c.numerics.max_contacts_per_ball);
   e.particles = static_cast<double>(c.specimen.particles);
   const double vs = e.particles * 4.0 / 3.0 * kPi * r0 * r0 * r0 *
                     (1.0 + c.specimen.radius_spread * c.specimen.radius_spread);

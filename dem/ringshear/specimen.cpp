@@ -112,11 +112,12 @@ double make_cloud(World& w, const RingShearConfig& cfg) {
 // Runs until done() (checked every `chunk` steps) or t_max of simulated time. Returns true if done.
 template <class Done, class Each>
 bool run_until(World& w, double t_max, std::int64_t chunk, Done&& done, Each&& each, std::int64_t& steps,
-               const Hooks& hooks, const std::string& phase) {
+               const Hooks& hooks, int max_contacts, const std::string& phase) {
   const double t_end = w.time + t_max;
   double last = omp_get_wtime();
   const double wall0 = last;
   std::int64_t s0 = steps;
+  bool warned = false;
   while (w.time < t_end) {
     for (std::int64_t k = 0; k < chunk; ++k) {
       if (step(w) != StepStatus::ok)
@@ -137,11 +138,28 @@ bool run_until(World& w, double t_max, std::int64_t chunk, Done&& done, Each&& e
           fastest = i;
         }
       const Vec3 xf = w.particles.size() > 0 ? w.particles.x[fastest] : Vec3::Zero();
+      // the most ball-ball contacts on one ball: the dashpots' stability limit assumes at most
+      // numerics.max_contacts_per_ball of them (stable_timestep)
+      std::vector<int> nc(w.particles.size(), 0);
+      for_each_active_pair(w, [&](Index i, Index j, Index) {
+        ++nc[i];
+        ++nc[j];
+      });
+      const int nc_max = nc.empty() ? 0 : *std::max_element(nc.begin(), nc.end());
+      if (nc_max > max_contacts && !warned) {
+        warned = true;
+        hooks.info(phase +
+                   fmt(": a ball has %.0f ball-ball contacts, more than the %.0f the automatic timestep "
+                       "allows for; if the packing blows up, raise numerics.max_contacts_per_ball",
+                       double(nc_max), double(max_contacts)));
+      }
       hooks.progress(phase +
                      fmt(": t = %.4f s, unbalanced ratio %.2e, fastest ball %.3g m/s", w.time,
                          unbalanced_force_ratio(w), std::sqrt(vmax2)) +
-                     fmt(" at r %.2f z %.2f mm, %.0f steps/s", 1e3 * std::hypot(xf.x(), xf.y()), 1e3 * xf.z(),
-                         double(steps - s0) / (now - wall0)));
+                     fmt(" at r %.2f z %.2f mm (%.0f contacts; most on a ball %.0f)",
+                         1e3 * std::hypot(xf.x(), xf.y()), 1e3 * xf.z(),
+                         nc.empty() ? 0.0 : double(nc[fastest]), double(nc_max)) +
+                     fmt(", %.0f steps/s", double(steps - s0) / (now - wall0)));
     }
   }
   return false;
@@ -156,8 +174,9 @@ void configure_world(World& w, const RingShearConfig& cfg, bool rolling_resistan
   const double r0 = 0.5 * cfg.specimen.diameter;
   const double r_min = r0 * (1.0 - cfg.specimen.radius_spread);
   const double m_min = cfg.specimen.density * 4.0 / 3.0 * kPi * r_min * r_min * r_min;
-  w.dt =
-      cfg.numerics.dt > 0.0 ? cfg.numerics.dt : stable_timestep(m_min, w.model, cfg.numerics.timestep_safety);
+  w.dt = cfg.numerics.dt > 0.0 ? cfg.numerics.dt
+                               : stable_timestep(m_min, w.model, cfg.numerics.timestep_safety,
+                                                 cfg.numerics.max_contacts_per_ball);
   w.neighbour.skin = cfg.numerics.skin_factor * r_min;
   configure_periodic(w, cfg.cell);
 }
@@ -196,7 +215,7 @@ void ensure_deposit(const RingShearConfig& case_config, const std::string& cache
   rep.deposit_converged = run_until(
       w, cfg.preparation.deposit_max_time, 200,
       [&] { return w.time > t_fall && unbalanced_force_ratio(w) < cfg.preparation.deposit_ratio; }, [] {},
-      steps, hooks, "deposit");
+      steps, hooks, cfg.numerics.max_contacts_per_ball, "deposit");
   rep.deposit_time_s = w.time;
   rep.deposit_wall_s = omp_get_wtime() - d0;
   rep.wall_s = rep.deposit_wall_s;
@@ -275,7 +294,7 @@ PreparedSpecimen prepare_specimen(const RingShearConfig& case_config, const std:
         // the bed on the way down (velocity control), as in the paper
         return w.walls[cell.top].force.z() / cell.area >= cfg.preparation.platen_contact_stress;
       },
-      [] {}, steps, hooks, "lower top platen");
+      [] {}, steps, hooks, cfg.numerics.max_contacts_per_ball, "lower top platen");
   cell.set_top_velocity(w, 0.0);
   rep.lower_time_s = w.time - t0;
   hooks.info(fmt("top platen on the surface at h = %.2f mm (sigma %.1f kPa)", cell.top_z(w) * 1e3,
@@ -289,7 +308,7 @@ PreparedSpecimen prepare_specimen(const RingShearConfig& case_config, const std:
   rep.equilibrium_converged = run_until(
       w, cfg.preparation.equilibrium_max_time, 200,
       [&] { return unbalanced_force_ratio(w) < cfg.preparation.equilibrium_ratio; }, [] {}, steps, hooks,
-      "equilibrate");
+      cfg.numerics.max_contacts_per_ball, "equilibrate");
   rep.equilibrate_time_s = w.time - t0;
   rep.equilibrium_ratio_reached = unbalanced_force_ratio(w);
   hooks.info(
@@ -314,7 +333,7 @@ PreparedSpecimen prepare_specimen(const RingShearConfig& case_config, const std:
         cell.set_top_velocity(w,
                               servo_velocity(sc, ss, cell.sigma_top(w), target, cell.top_contacts(w), w.dt));
       },
-      steps, hooks, "servo to sigma_n");
+      steps, hooks, cfg.numerics.max_contacts_per_ball, "servo to sigma_n");
   rep.servo_time_s = w.time - t0;
 
   // equilibrate again at sigma_n, the servo still holding it: the paper's ratio of 1e-5 is out of reach
@@ -331,7 +350,7 @@ PreparedSpecimen prepare_specimen(const RingShearConfig& case_config, const std:
         cell.set_top_velocity(w,
                               servo_velocity(sc, ss, cell.sigma_top(w), target, cell.top_contacts(w), w.dt));
       },
-      steps, hooks, "equilibrate at sigma_n");
+      steps, hooks, cfg.numerics.max_contacts_per_ball, "equilibrate at sigma_n");
   cell.set_top_velocity(w, 0.0);
   rep.final_equilibrate_time_s = w.time - t0;
   hooks.info(fmt("equilibrated at sigma_n: ratio %.2e after %.4f s", unbalanced_force_ratio(w),

@@ -35,7 +35,8 @@ struct Run {
   std::int64_t final_pair_contacts = 0;
 };
 
-constexpr int kSteps = 150;
+constexpr int kSteps =
+    200;  // at the automatic dt (12 contacts per ball): 2 rebuilds, contacts made and broken
 
 Run run_with_threads(int threads, bool perturb = false) {
   const int old = omp_get_max_threads();

@@ -192,7 +192,7 @@ void report(const std::string& what, const RunStats& st, int steps) {
 TEST_CASE("neighbour lists match brute force: monodisperse cloud in a box of planes", "[dem][neighbours]") {
   const ThreadCount one(1);
   dem::scene::Scene s = dem::scene::load_scene(scene_path("cloud_mono_box.toml"));
-  const int steps = 250;
+  const int steps = 360;  // at the automatic dt (12 contacts per ball): >= 5 rebuilds
   const RunStats st = compare_every_step(s.world, steps);
   report("cloud_mono_box", st, steps);
   CHECK(st.mismatched_steps == 0);

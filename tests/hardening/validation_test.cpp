@@ -11,9 +11,9 @@
 #include <string>
 
 #include "dem/checkpoint.hpp"
+#include "dem/common/gnuplot.hpp"
 #include "dem/common/names.hpp"
 #include "dem/common/toml_input.hpp"
-#include "dem/common/gnuplot.hpp"
 #include "dem/ringshear/cache_file.hpp"
 #include "dem/ringshear/config_toml.hpp"
 #include "dem/ringshear/plausibility.hpp"
@@ -253,8 +253,10 @@ TEST_CASE("work estimate: the paper's full-scale low-rate case passes, absurd va
   const std::string src = RINGSHEAR_SOURCE_DIR;
   const auto paper = dem::ringshear::read_config(src + "/sweeps/paper.toml");
   const auto e = dem::ringshear::estimate_work(paper);
-  // DESIGN.md practical notes: dt ~ 1.5e-6 s, a low-rate shear to gamma 0.2 ~ 0.6-0.9 M steps
-  CHECK(e.dt == Approx(1.5e-6).epsilon(0.05));
+  // DESIGN.md practical notes: dt ~ 1.5e-6 s from the wall stiffness, a low-rate shear to gamma 0.2 ~
+  // 0.6-0.9 M steps; the shear dashpots' limit for a ball with 12 contacts (stable_timestep) is lower,
+  // 1.22e-6 s (the root of lambda dt + omega^2 dt^2 / 2 = 2 with lambda = 40 c_s / m, omega^2 = 40 k_s / m)
+  CHECK(e.dt == Approx(1.22e-6).epsilon(0.01));
   CHECK(e.shear_steps > 0.5e6);
   CHECK(e.shear_steps < 0.9e6);
   CHECK(e.particles == 12880);
@@ -270,7 +272,7 @@ TEST_CASE("work estimate: the paper's full-scale low-rate case passes, absurd va
     }
     return std::string("accepted");
   };
-  CHECK(message("specimen.density_kg_per_m3=1e-30").find("2.94e-23 s") != std::string::npos);  // the estimate
+  CHECK(message("specimen.density_kg_per_m3=1e-30").find("2.39e-23 s") != std::string::npos);  // the estimate
   CHECK(message("loading.normal_stress_kPa=1e9").find("presses the balls") != std::string::npos);
   CHECK(message("output.checkpoint_strain=1e-12").find("1e+11 checkpoints") != std::string::npos);
   CHECK(message("loading.shear_strain_max=0.05").find("accepted") != std::string::npos);
