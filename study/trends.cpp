@@ -385,17 +385,21 @@ void finding2(Evaluator& e, const TrendTolerances& t) {
         return c;
       },
       needs);
-  e.each(
-      "2", "LR peak q near 1 % γ",
-      fmt::format("{:g} % ≤ γ at peak q ≤ {:g} % (± 2 noise)", 100.0 * t.peak_gamma_lo,
-                  100.0 * t.peak_gamma_hi),
-      [](const CaseData& c) { return c.rate_label() == "LR"; },
-      [&e, t](const Condition& c) {
-        const Quantity g = metric_q("gamma_at_peak_q");
-        const Stat st = stat_of(c, g);
-        return within(c.id, "γ_peak", st, noise_of(st, e.pooled(g)), t.peak_gamma_lo, t.peak_gamma_hi);
-      },
-      "an LR case");
+  // on q and on the torque-based tau (the paper plots q; tau is what the platens measure)
+  for (const char* metric : {"gamma_at_peak_q", "gamma_at_peak_tau"}) {
+    const std::string name = std::string(metric) == "gamma_at_peak_q" ? "q" : "τ";
+    e.each(
+        "2", "LR peak " + name + " near 1 % γ",
+        fmt::format("{:g} % ≤ γ at peak {} ≤ {:g} % (± 2 noise)", 100.0 * t.peak_gamma_lo, name,
+                    100.0 * t.peak_gamma_hi),
+        [](const CaseData& c) { return c.rate_label() == "LR"; },
+        [&e, t, metric](const Condition& c) {
+          const Quantity g = metric_q(metric);
+          const Stat st = stat_of(c, g);
+          return within(c.id, "γ_peak", st, noise_of(st, e.pooled(g)), t.peak_gamma_lo, t.peak_gamma_hi);
+        },
+        "an LR case");
+  }
   // judged on q and on the torque-based tau: q starts at the consolidated deviator and relaxes first, so
   // its secant near gamma = 0 measures relaxation as much as stiffness
   for (const char* col : {"q_kPa", "tau_bottom_kPa"}) {

@@ -214,7 +214,7 @@ TEST_CASE("study report: sections, trend verdicts, figures and provenance", "[re
   // RF porosity 0.46 > 0.44 and CN 4.0 < 4.3; HR approaches porosity and CN over twice the gamma scale.
   for (const char* s :
        {"RF raises peak q at 200 kPa", "Rate changes peak q little", "LR peak q near 1 % γ",
-        "LR is stiffer than HR (q)", "LR is stiffer than HR (τ)",
+        "LR peak τ near 1 % γ", "LR is stiffer than HR (q)", "LR is stiffer than HR (τ)",
         "LR drops more sharply after the peak than HR", "HR rises gradually: γ at peak q later for HR",
         "Specimens contract (final ε_v > 0)", "High rate delays contraction",
         "RF has higher residual porosity", "RF has lower residual CN", "High rate delays the porosity drop",
