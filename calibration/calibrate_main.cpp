@@ -113,8 +113,14 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingDirectory);
   tg->add_option("--out", mt_out, "targets CSV to write")->required()->check(cli_checks::non_empty_path());
   tg->add_option("--metrics", mt_metrics, "comma-separated metrics (default peak_q_kPa,residual_q_kPa)");
-  tg->add_option("--sigma-rel", mt.sigma_rel, "sigma as a fraction of |value| (default 0.05)")
-      ->check(cli_checks::positive());
+  auto* sigma_rel =
+      tg->add_option("--sigma-rel", mt.sigma_rel, "sigma as a fraction of |value| (default 0.05)")
+          ->check(cli_checks::positive());
+  tg->add_option("--sigma-from", mt.sigma_from,
+                 "sigma = the seed-to-seed sd of each case's replicates in this study directory "
+                 "(instead of --sigma-rel)")
+      ->check(CLI::ExistingDirectory)
+      ->excludes(sigma_rel);
   tg->add_option("--only", mt.only, "keep cases whose label contains this, e.g. HR");
   std::string rep_dir;
   auto* rep = app.add_subcommand("report", "rebuild a calibration's report from its directory alone");
