@@ -10,6 +10,7 @@
 #include "dem/common/csv.hpp"
 #include "dem/common/files.hpp"
 #include "dem/common/toml_input.hpp"
+#include "dem/ringshear/case_record.hpp"
 #include "dem/ringshear/config_toml.hpp"
 
 namespace calib {
@@ -266,19 +267,20 @@ std::vector<Evaluation> Evaluator::run_batch(const std::vector<std::pair<std::ve
   std::map<std::string, std::string> failures;
   for (const auto& sc : plan.cases) {
     const std::string d = cases_dir() + "/" + sc.id;
-    std::string status, reason;
+    std::string status = "missing", reason;
     try {
-      const auto kv = common::read_key_values(d + "/status.csv");
-      status = kv.get("status");
-      reason = kv.get("reason");
+      if (const auto st = dem::ringshear::read_case_status(d)) {
+        status = st->status;
+        reason = st->reason;
+      }
     } catch (const std::exception&) {
-      status = "missing";
     }
-    if (status != "complete" || !fs::exists(d + "/metrics.csv")) {
+    const std::string metrics_file = dem::ringshear::case_path(d, dem::ringshear::case_files::kMetrics);
+    if (status != "complete" || !fs::exists(metrics_file)) {
       failures[sc.id] = status + (reason.empty() ? "" : ": " + reason);
       continue;
     }
-    const common::CsvTable m = common::read_csv(d + "/metrics.csv");
+    const common::CsvTable m = common::read_csv(metrics_file);
     for (const auto& h : m.header) metrics[sc.id][h] = m.number(0, h);
   }
   int left = ran;  // the cases run are attributed to the first evaluations that needed them

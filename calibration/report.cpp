@@ -15,6 +15,7 @@
 #include "calibration/report_sections.hpp"
 #include "dem/common/files.hpp"
 #include "dem/common/strings.hpp"
+#include "dem/ringshear/case_record.hpp"
 #include "dem/ringshear/provenance.hpp"
 #include "study/report_sections.hpp"
 
@@ -127,15 +128,12 @@ CalibData load_calibration(const std::string& dir, std::vector<std::string>& war
   if (fs::is_directory(fs::path(dir) / "cases")) {
     std::set<std::string> specimens;
     for (const auto& e : fs::directory_iterator(fs::path(dir) / "cases")) {
-      const fs::path st = e.path() / "status.csv";
-      if (!fs::exists(st)) continue;
-      const common::KeyValues kv = common::read_key_values(st.string());
-      if (kv.get("status") != "complete") continue;
+      const auto st = dem::ringshear::read_case_status(e.path().string());
+      if (!st || !st->complete()) continue;
       ++d.cases_complete;
-      const double shear = kv.number("shear_wall_s");
-      if (std::isfinite(shear)) d.shear_wall_s += shear;
-      const double prep = kv.number("prep_wall_s");
-      if (std::isfinite(prep) && specimens.insert(kv.get("specimen_key")).second) d.prep_wall_s += prep;
+      if (std::isfinite(st->shear_wall_s)) d.shear_wall_s += st->shear_wall_s;
+      if (std::isfinite(st->prep_wall_s) && specimens.insert(st->specimen_key).second)
+        d.prep_wall_s += st->prep_wall_s;
     }
   }
   d.have_fit = optional_table(dir, "fit.csv", d.fit, warnings);
@@ -413,17 +411,15 @@ std::string section_provenance(const CalibData& d) {
   std::string rows;
   for (const char* role : {"start", "best"})
     for (const auto& id : common::split(d.result.get(std::string(role) + "_cases"), ';')) {
-      const fs::path st = fs::path(d.dir) / "cases" / id / "status.csv";
-      common::KeyValues kv;
-      if (fs::is_regular_file(st)) {
-        try {
-          kv = common::read_key_values(st.string());
-        } catch (const std::exception&) {
-        }
+      dem::ringshear::CaseStatus st;
+      st.status = "missing";
+      try {
+        if (const auto r = dem::ringshear::read_case_status((fs::path(d.dir) / "cases" / id).string()))
+          st = *r;
+      } catch (const std::exception&) {
       }
-      rows += md_row({role, code(id), kv.get("status", "missing"), code(kv.get("commit")),
-                      code(kv.get("config_hash")), code(kv.get("specimen_key")),
-                      study::fmt_num(kv.number("shear_wall_s"), 3)});
+      rows += md_row({role, code(id), st.status, code(st.commit), code(st.config_hash), code(st.specimen_key),
+                      study::fmt_num(st.shear_wall_s, 3)});
     }
   if (!rows.empty())
     o += md_header({"point", "case", "status", "commit", "config hash", "specimen key", "shear wall [s]"}) +

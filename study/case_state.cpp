@@ -3,10 +3,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <map>
+#include <optional>
 #include <sstream>
 
 #include "dem/hash.hpp"
+#include "dem/ringshear/case_record.hpp"
 
 namespace study {
 
@@ -31,33 +32,30 @@ bool read_all(const std::string& path, std::string& out) {
 
 CaseState case_state(const std::string& d, const std::string& config_hash, std::string* why,
                      bool verify_series) {
-  std::string status_text;
-  if (!read_all(d + "/status.csv", status_text)) return CaseState::pending;
-  std::map<std::string, std::string> kv;
-  std::stringstream ss(status_text);
-  std::string line;
-  std::getline(ss, line);  // header
-  while (std::getline(ss, line)) {
-    const auto c = line.find(',');
-    if (c != std::string::npos) kv[line.substr(0, c)] = line.substr(c + 1);
+  namespace rs = dem::ringshear;
+  std::optional<rs::CaseStatus> st;
+  try {
+    st = rs::read_case_status(d);
+  } catch (const std::exception&) {
+    return CaseState::pending;  // unreadable: run it again
   }
-  if (kv["status"] != "complete" || kv["config_hash"] != config_hash) return CaseState::pending;
-  if (!fs::exists(d + "/metrics.csv")) return CaseState::pending;  // killed before its last write
-  for (const char* file : {"metrics.csv", "timeseries.csv"}) {
-    const std::string stem = std::string(file).substr(0, std::string(file).find('.'));
-    const auto it = kv.find(stem + "_fnv1a");
-    if (it == kv.end()) continue;  // an output of an older build: no checksum to verify
-    if (!verify_series && stem == "timeseries") continue;
+  if (!st || !st->complete() || st->config_hash != config_hash) return CaseState::pending;
+  if (!fs::exists(rs::case_path(d, rs::case_files::kMetrics)))
+    return CaseState::pending;  // killed before its last write
+  const std::pair<const char*, const std::string*> files[] = {
+      {rs::case_files::kMetrics, &st->metrics_fnv1a}, {rs::case_files::kTimeseries, &st->timeseries_fnv1a}};
+  for (const auto& [file, sum] : files) {
+    if (sum->empty()) continue;  // an output of an older build: no checksum to verify
+    if (!verify_series && file == std::string(rs::case_files::kTimeseries)) continue;
     std::string text;
-    if (!read_all(d + "/" + file, text)) {
+    if (!read_all(rs::case_path(d, file), text)) {
       if (why) *why = std::string(file) + " is missing";
       return CaseState::corrupt;
     }
-    if (checksum_hex(text) != it->second) {
+    if (checksum_hex(text) != *sum) {
       if (why)
-        *why = std::string(file) +
-               " does not match its checksum in status.csv (edited, truncated or emptied: " +
-               std::to_string(text.size()) + " bytes)";
+        *why = std::string(file) + " does not match its checksum in " + rs::case_files::kStatus +
+               " (edited, truncated or emptied: " + std::to_string(text.size()) + " bytes)";
       return CaseState::corrupt;
     }
   }

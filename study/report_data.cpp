@@ -109,7 +109,7 @@ void load_case_files(const fs::path& dir, CaseData& c, std::vector<std::string>&
     warn("no case directory " + dir.string());
   }
   try {
-    if (fs::exists(dir / "status.csv")) c.status_kv = read_key_values((dir / "status.csv").string());
+    if (const auto st = dem::ringshear::read_case_status(dir.string())) c.status_rec = *st;
     if (c.metrics.empty() && fs::exists(dir / "metrics.csv"))
       read_metrics_file((dir / "metrics.csv").string(), c);
     if (fs::exists(dir / "timeseries.csv")) c.series = read_csv((dir / "timeseries.csv").string());
@@ -124,8 +124,8 @@ void load_case_files(const fs::path& dir, CaseData& c, std::vector<std::string>&
       warn(std::string("config.toml: ") + e.what());
     }
   }
-  if (c.status.empty()) c.status = c.status_kv.get("status", "unknown");
-  if (c.reason.empty()) c.reason = c.status_kv.get("reason");
+  if (c.status.empty()) c.status = c.status_rec.status.empty() ? "unknown" : c.status_rec.status;
+  if (c.reason.empty()) c.reason = c.status_rec.reason;
   if (c.complete() && c.series.empty()) warn("complete but no timeseries.csv");
   fill_factors(c);
   if (!std::isfinite(c.sigma_kPa)) warn("normal stress unknown (no config.toml, axis or id)");
@@ -150,7 +150,7 @@ double CaseData::metric(const std::string& name) const {
 std::string CaseData::info(const std::string& key) const {
   const auto it = summary.find(key);
   if (it != summary.end() && !it->second.empty()) return it->second;
-  return status_kv.get(key);
+  return status_rec.text(key);
 }
 
 std::vector<double> StudyData::stress_levels() const {
@@ -187,7 +187,7 @@ StudyData load_study(const std::string& dir, std::vector<std::string>& warnings)
     std::vector<std::string> ids;
     if (fs::is_directory(d))
       for (const auto& e : fs::directory_iterator(d))
-        if (e.is_directory() && fs::exists(e.path() / "status.csv"))
+        if (e.is_directory() && fs::exists(e.path() / dem::ringshear::case_files::kStatus))
           ids.push_back(e.path().filename().string());
     std::sort(ids.begin(), ids.end());
     for (const auto& id : ids) s.cases.push_back(blank_case(id));

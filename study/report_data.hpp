@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "dem/common/csv.hpp"
+#include "dem/ringshear/case_record.hpp"
 
 namespace study {
 
@@ -26,7 +27,7 @@ struct CaseData {
   std::vector<std::pair<std::string, std::string>> axes;  // study axis order, values as written
   std::map<std::string, double> metrics;                  // NaN-free: only metrics with a value
   std::map<std::string, std::string> summary;             // every summary.csv cell of this case
-  common::KeyValues status_kv;                            // status.csv
+  dem::ringshear::CaseStatus status_rec;                  // status.csv
   common::CsvTable series;                                // timeseries.csv (empty if absent)
   common::CsvTable profile;                               // profile.csv (empty if absent)
   // From config.toml, else the axes, else the case id; NaN when unknown.

@@ -54,7 +54,7 @@ std::string text(const Stat& s) {
   return s.n >= 2 ? fmt_num(s.mean) + " ± " + fmt_num(s.sd, 2) : fmt_num(s.mean);
 }
 double case_wall_s(const CaseData& c) {
-  return c.status_kv.number("prep_wall_s") + c.status_kv.number("shear_wall_s");
+  return c.status_rec.prep_wall_s + c.status_rec.shear_wall_s;
 }
 }  // namespace
 

@@ -130,10 +130,9 @@ std::string section_metrics(const StudyData& s) {
   o += md_header({"case", "particles", "height after preparation [mm]", "h0 [mm]", "porosity (settled)",
                   "porosity (nominal height; paper 0.53)", "σ_n after preparation [kPa]"});
   for (const auto& c : s.cases)
-    o += md_row({c.id, c.info("particles"), fmt_num(c.status_kv.number("prep_height_mm")),
-                 fmt_num(c.metric("h0_mm")), fmt_num(c.status_kv.number("prep_porosity_settled")),
-                 fmt_num(c.status_kv.number("prep_porosity_nominal")),
-                 fmt_num(c.status_kv.number("prep_sigma_n_kPa"))});
+    o += md_row({c.id, c.info("particles"), fmt_num(c.status_rec.prep_height_mm), fmt_num(c.metric("h0_mm")),
+                 fmt_num(c.status_rec.prep_porosity_settled), fmt_num(c.status_rec.prep_porosity_nominal),
+                 fmt_num(c.status_rec.prep_sigma_n_kPa)});
   return o + "\n";
 }
 
@@ -199,14 +198,18 @@ std::string section_provenance(const StudyData& s) {
   std::set<std::string> commits;
   for (const auto& c : s.cases) {
     commits.insert(c.info("commit"));
-    const auto& k = c.status_kv;
+    const auto& k = c.status_rec;
+    auto or_unknown = [&](const char* key) {
+      const std::string t = k.text(key);
+      return t.empty() ? std::string("?") : t;
+    };
     o += md_row({c.id, c.status, c.info("commit"), c.info("config_hash"), c.info("specimen_key"),
                  c.info("seed").empty() ? fmt_num(c.seed, 10) : c.info("seed"), short_num(c.info("dt_s")),
-                 c.info("threads"), short_num(k.get("prep_wall_s")), short_num(k.get("shear_wall_s")),
-                 short_num(c.info("wall_s")), k.get("shear_steps"),
-                 short_num(k.get("us_per_particle_step"), 3),
-                 fmt::format("{} / {} / {}", k.get("local_damping_deposit", "?"),
-                             k.get("local_damping_preparation", "?"), k.get("local_damping_shear", "?")),
+                 c.info("threads"), short_num(k.text("prep_wall_s")), short_num(k.text("shear_wall_s")),
+                 short_num(c.info("wall_s")), k.text("shear_steps"),
+                 short_num(k.text("us_per_particle_step"), 3),
+                 fmt::format("{} / {} / {}", or_unknown("local_damping_deposit"),
+                             or_unknown("local_damping_preparation"), or_unknown("local_damping_shear")),
                  c.stiffness_input.empty() ? "?" : c.stiffness_input, fmt_num(c.residual_window)});
   }
   commits.erase("");

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
@@ -19,6 +20,7 @@
 #include "dem/common/csv.hpp"
 #include "dem/common/files.hpp"
 #include "dem/common/strings.hpp"
+#include "dem/ringshear/case_record.hpp"
 #include "dem/ringshear/config_toml.hpp"
 #include "dem/ringshear/metrics.hpp"
 #include "dem/ringshear/provenance.hpp"
@@ -145,13 +147,14 @@ std::string build_summary(const Plan& plan, const std::string& study_dir) {
   o += ",config_hash,specimen_key,seed,dt_s,commit,wall_s,threads\n";
   for (const Case& c : plan.cases) {
     const std::string d = case_dir(study_dir, c);
-    auto kv = read_kv(d + "/status.csv");
-    std::string status = kv.count("status") ? kv["status"] : "pending";
-    if (status == "complete" && kv["config_hash"] != c.config_hash) status = "stale";
+    const auto rec = rs::read_case_status(d);
+    const rs::CaseStatus st = rec ? *rec : rs::CaseStatus{};
+    std::string status = rec && !st.status.empty() ? st.status : "pending";
+    if (status == "complete" && st.config_hash != c.config_hash) status = "stale";
     // metrics.csv only (small): its values go into the table; timeseries.csv is verified before a run
     if (status == "complete" && case_state(d, c.config_hash, nullptr, false) == CaseState::corrupt)
       status = "corrupt";
-    o += common::csv_cell(c.id) + "," + status + "," + common::csv_cell(kv["reason"]);
+    o += common::csv_cell(c.id) + "," + status + "," + common::csv_cell(st.reason);
     for (const auto& a : plan.axes) {
       std::string v;
       for (const auto& [k, x] : c.axis_values)
@@ -159,21 +162,18 @@ std::string build_summary(const Plan& plan, const std::string& study_dir) {
       o += "," + common::csv_cell(v);
     }
     std::map<std::string, std::string> mv;
-    if (status == "complete" && fs::exists(d + "/metrics.csv")) {
-      auto [h, r] = read_row_csv(d + "/metrics.csv");
+    if (status == "complete" && fs::exists(rs::case_path(d, rs::case_files::kMetrics))) {
+      auto [h, r] = read_row_csv(rs::case_path(d, rs::case_files::kMetrics));
       for (std::size_t k = 0; k < h.size() && k < r.size(); ++k) mv[h[k]] = r[k];
     }
     for (const auto& m : metrics) o += "," + mv[m];
-    double wall = 0.0;
-    try {
-      wall = std::stod(kv["prep_wall_s"]) * (kv["prep_from_cache"] == "0" ? 1.0 : 0.0) +
-             std::stod(kv["shear_wall_s"]);
-    } catch (...) {
-    }
+    // the preparation counts only where this case did it (not taken from the specimen cache)
+    double wall = (st.prep_from_cache == 0.0 ? st.prep_wall_s : 0.0) + st.shear_wall_s;
+    if (!std::isfinite(wall)) wall = 0.0;
     char wb[32];
     std::snprintf(wb, sizeof wb, "%.1f", wall);
-    o += "," + c.config_hash + "," + c.specimen_key + "," + std::to_string(c.config.seed) + "," + kv["dt_s"] +
-         "," + kv["commit"] + "," + wb + "," + kv["threads"] + "\n";
+    o += "," + c.config_hash + "," + c.specimen_key + "," + std::to_string(c.config.seed) + "," +
+         st.text("dt_s") + "," + st.commit + "," + wb + "," + st.text("threads") + "\n";
   }
   return o;
 }
@@ -373,9 +373,11 @@ StudyOutcome run_study(const Plan& plan, const RunOptions& opt) {
       try {
         const std::string d = case_dir(out.study_dir, c);
         fs::create_directories(d);
-        common::write_file_atomic(d + "/status.csv", "key,value\nstatus,failed\nreason," +
-                                                         common::csv_cell(r.reason) + "\nconfig_hash," +
-                                                         c.config_hash + "\n");
+        rs::CaseStatus failed;
+        failed.status = "failed";
+        failed.reason = r.reason;
+        failed.config_hash = c.config_hash;
+        rs::write_case_status(d, failed);
       } catch (const std::exception& e2) {
         r.reason += std::string("; the failure could not be recorded in status.csv either: ") + e2.what();
       }

@@ -13,6 +13,7 @@
 #include "dem/diagnostics.hpp"
 #include "dem/hash.hpp"
 #include "dem/ringshear/cache_file.hpp"
+#include "dem/ringshear/case_record.hpp"
 #include "dem/ringshear/config_toml.hpp"
 #include "dem/ringshear/paper_label.hpp"
 #include "dem/ringshear/provenance.hpp"
@@ -119,38 +120,51 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
   res.case_dir = dir;
   fs::create_directories(dir);
   const std::string cache = opt.cache_dir.empty() ? opt.out_root + "/specimens" : opt.cache_dir;
-  CaseLog log(dir + "/log.txt", opt.hooks);
+  CaseLog log(case_path(dir, case_files::kLog), opt.hooks);
   Hooks hooks = opt.hooks;
   hooks.log = [&](const std::string& s) { log(s); };
 
   const std::string hash = config_hash(cfg);
-  common::write_file_atomic(dir + "/config.toml", to_toml(cfg));
+  common::write_file_atomic(case_path(dir, case_files::kConfig), to_toml(cfg));
   auto write_status = [&](const std::string& status, const std::string& reason,
-                          const std::string& extra = "") {
-    std::string s =
-        "key,value\nstatus," + status + "\nreason," + reason + "\ncase_id," + id + "\nconfig_hash," + hash +
-        "\nspecimen_key," + specimen_key(cfg) + "\ndeposit_key," + deposit_key(cfg) + "\ncommit," +
-        dem::ringshear::git_commit() + "\nthreads," + std::to_string(omp_get_max_threads()) + "\ndt_s," +
-        num(res.dt) + "\nparticles," + std::to_string(cfg.specimen.particles) + "\nparticles_simulated," +
-        std::to_string(cfg.simulated_particles()) + "\nsector_deg," + num(cfg.cell.sector_deg) +
-        "\nprep_wall_s," + num(res.prep.wall_s) + "\nprep_steps," + std::to_string(res.prep.steps) +
-        "\nprep_from_cache," + std::to_string(res.prep.from_cache) + "\nprep_height_mm," +
-        num(res.prep.height_mm) + "\nprep_porosity_settled," + num(res.prep.porosity_settled) +
-        "\nprep_porosity_nominal," + num(res.prep.porosity_nominal) + "\nprep_sigma_n_kPa," +
-        num(res.prep.sigma_n_kPa) + "\nprep_unbalanced_ratio," + num(res.prep.unbalanced_ratio) +
-        "\nprep_final_equilibrium_converged," + std::to_string(res.prep.final_equilibrium_converged) +
-        "\nshear_wall_s," + num(res.shear_wall_s) + "\nshear_steps," + std::to_string(res.shear_steps) +
-        "\nus_per_particle_step," + num(res.us_per_particle_step) + "\nlocal_damping_deposit," +
-        num(cfg.preparation.deposit_local_damping) + "\nlocal_damping_preparation," +
-        num(cfg.preparation.local_damping) + "\nlocal_damping_shear," + num(cfg.loading.local_damping) +
-        "\n" + extra;
-    common::write_file_atomic(dir + "/status.csv", s);
+                          const std::string& timeseries_fnv1a = "", const std::string& metrics_fnv1a = "") {
+    CaseStatus s;
+    s.status = status;
+    s.reason = reason;
+    s.case_id = id;
+    s.config_hash = hash;
+    s.specimen_key = specimen_key(cfg);
+    s.deposit_key = deposit_key(cfg);
+    s.commit = dem::ringshear::git_commit();
+    s.threads = omp_get_max_threads();
+    s.dt_s = res.dt;
+    s.particles = double(cfg.specimen.particles);
+    s.particles_simulated = double(cfg.simulated_particles());
+    s.sector_deg = cfg.cell.sector_deg;
+    s.prep_wall_s = res.prep.wall_s;
+    s.prep_steps = double(res.prep.steps);
+    s.prep_from_cache = res.prep.from_cache;
+    s.prep_height_mm = res.prep.height_mm;
+    s.prep_porosity_settled = res.prep.porosity_settled;
+    s.prep_porosity_nominal = res.prep.porosity_nominal;
+    s.prep_sigma_n_kPa = res.prep.sigma_n_kPa;
+    s.prep_unbalanced_ratio = res.prep.unbalanced_ratio;
+    s.prep_final_equilibrium_converged = res.prep.final_equilibrium_converged;
+    s.shear_wall_s = res.shear_wall_s;
+    s.shear_steps = double(res.shear_steps);
+    s.us_per_particle_step = res.us_per_particle_step;
+    s.local_damping_deposit = cfg.preparation.deposit_local_damping;
+    s.local_damping_preparation = cfg.preparation.local_damping;
+    s.local_damping_shear = cfg.loading.local_damping;
+    s.timeseries_fnv1a = timeseries_fnv1a;
+    s.metrics_fnv1a = metrics_fnv1a;
+    write_case_status(dir, s);
   };
   std::error_code ec;
-  fs::remove(dir + "/metrics.csv", ec);  // a case only looks complete once it is
+  fs::remove(case_path(dir, case_files::kMetrics), ec);  // a case only looks complete once it is
   write_status("running", "");
 
-  const std::string ckpt = dir + "/shear.ckpt";
+  const std::string ckpt = case_path(dir, case_files::kShearCheckpoint);
   World w;
   Cell cell;
   ShearState st;
@@ -215,19 +229,19 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
   res.shear_wall_s = st.h.wall_s;
   res.us_per_particle_step =
       st.h.steps > 0 ? res.shear_wall_s / (double(st.h.steps) * double(w.particles.size())) * 1e6 : 0.0;
-  common::write_file_atomic(dir + "/profile.csv", profile_csv(st.profiles));
+  common::write_file_atomic(case_path(dir, case_files::kProfile), profile_csv(st.profiles));
   if (!fail.empty()) {
     res.status = "failed";
     res.reason = fail;
     log("FAILED: " + fail + " (last good state: " + ckpt + ")");
-    common::write_file_atomic(dir + "/timeseries.partial.csv", series_csv(st.series));
+    common::write_file_atomic(case_path(dir, case_files::kPartialTimeseries), series_csv(st.series));
     write_status("failed", fail);
     return res;
   }
   res.metrics = compute_metrics(st.series, cfg.output.residual_window);
   const std::string series_text = series_csv(st.series), metrics_text = metrics_csv(res.metrics);
-  common::write_file_atomic(dir + "/timeseries.csv", series_text);
-  fs::remove(dir + "/timeseries.partial.csv", ec);
+  common::write_file_atomic(case_path(dir, case_files::kTimeseries), series_text);
+  fs::remove(case_path(dir, case_files::kPartialTimeseries), ec);
   fs::remove(ckpt, ec);  // the finished case is its outputs
   res.status = "complete";
   // checksums of the results (verified before a rerun trusts them; not part of the configuration)
@@ -236,10 +250,8 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
     std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(fnv1a(text)));
     return std::string(b);
   };
-  write_status(
-      "complete", "",
-      "timeseries_fnv1a," + fnv_hex(series_text) + "\nmetrics_fnv1a," + fnv_hex(metrics_text) + "\n");
-  common::write_file_atomic(dir + "/metrics.csv", metrics_text);
+  write_status("complete", "", fnv_hex(series_text), fnv_hex(metrics_text));
+  common::write_file_atomic(case_path(dir, case_files::kMetrics), metrics_text);
   log("complete: " + std::to_string(st.h.steps) + " shear steps, " + num(res.shear_wall_s) + " s wall, " +
       num(res.us_per_particle_step) + " us/particle-step");
   return res;

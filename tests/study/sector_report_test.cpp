@@ -14,8 +14,8 @@ study::CaseData make(double sector, int seed, double peak, double wall_s) {
   c.axes = {{"cell.sector_deg", std::to_string(sector)}, {"case.seed", std::to_string(seed)}};
   c.metrics["peak_q_kPa"] = peak;
   c.metrics["residual_q_kPa"] = 0.8 * peak;
-  c.status_kv.items = {{"prep_wall_s", std::to_string(0.25 * wall_s)},
-                       {"shear_wall_s", std::to_string(0.75 * wall_s)}};
+  c.status_rec.prep_wall_s = 0.25 * wall_s;
+  c.status_rec.shear_wall_s = 0.75 * wall_s;
   return c;
 }
 }  // namespace

@@ -1,0 +1,107 @@
+// A case directory of the ring-shear test, the one place that knows its file names and the fields of its
+// status.csv. `study run`, `calibrate` and both reports read and write a case through this module.
+//
+//   <dir>/config.toml             the resolved configuration (to_toml)
+//   <dir>/status.csv              CaseStatus, key,value (one row per field, in the order of visit_fields)
+//   <dir>/metrics.csv             metrics_csv (dem/ringshear/metrics.hpp), written last: a case is complete
+//                                 only once it exists and status.csv says so
+//   <dir>/timeseries.csv          series_csv; timeseries.partial.csv for a failed shear
+//   <dir>/profile.csv, log.txt    velocity profiles, the case's log
+//   <dir>/shear.ckpt              the shear checkpoint while the case runs
+#pragma once
+
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <string>
+#include <utility>
+
+namespace dem::ringshear {
+
+namespace case_files {
+inline constexpr const char* kConfig = "config.toml";
+inline constexpr const char* kStatus = "status.csv";
+inline constexpr const char* kMetrics = "metrics.csv";
+inline constexpr const char* kTimeseries = "timeseries.csv";
+inline constexpr const char* kPartialTimeseries = "timeseries.partial.csv";
+inline constexpr const char* kProfile = "profile.csv";
+inline constexpr const char* kLog = "log.txt";
+inline constexpr const char* kShearCheckpoint = "shear.ckpt";
+}  // namespace case_files
+
+// dir + "/" + file
+std::string case_path(const std::string& dir, const char* file);
+
+// status.csv. Numbers are NaN and strings empty when a file does not carry them (a failure recorded
+// before the case ran, or an older build); unknown keys are ignored.
+struct CaseStatus {
+  static constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
+  std::string status;  // running, complete, failed
+  std::string reason;
+  std::string case_id, config_hash, specimen_key, deposit_key, commit;
+  double threads = kUnset, dt_s = kUnset, particles = kUnset, particles_simulated = kUnset,
+         sector_deg = kUnset;
+  double prep_wall_s = kUnset, prep_steps = kUnset, prep_from_cache = kUnset, prep_height_mm = kUnset,
+         prep_porosity_settled = kUnset, prep_porosity_nominal = kUnset, prep_sigma_n_kPa = kUnset,
+         prep_unbalanced_ratio = kUnset, prep_final_equilibrium_converged = kUnset;
+  double shear_wall_s = kUnset, shear_steps = kUnset, us_per_particle_step = kUnset;
+  double local_damping_deposit = kUnset, local_damping_preparation = kUnset, local_damping_shear = kUnset;
+  // FNV-1a of the result files (complete cases only), verified before a rerun trusts them
+  std::string timeseries_fnv1a, metrics_fnv1a;
+
+  bool complete() const { return status == "complete"; }
+
+  // Every field once, in file order: v(name, field) with field a std::string& or double&.
+  template <class V>
+  void visit_fields(V&& v) {
+    v("status", status);
+    v("reason", reason);
+    v("case_id", case_id);
+    v("config_hash", config_hash);
+    v("specimen_key", specimen_key);
+    v("deposit_key", deposit_key);
+    v("commit", commit);
+    v("threads", threads);
+    v("dt_s", dt_s);
+    v("particles", particles);
+    v("particles_simulated", particles_simulated);
+    v("sector_deg", sector_deg);
+    v("prep_wall_s", prep_wall_s);
+    v("prep_steps", prep_steps);
+    v("prep_from_cache", prep_from_cache);
+    v("prep_height_mm", prep_height_mm);
+    v("prep_porosity_settled", prep_porosity_settled);
+    v("prep_porosity_nominal", prep_porosity_nominal);
+    v("prep_sigma_n_kPa", prep_sigma_n_kPa);
+    v("prep_unbalanced_ratio", prep_unbalanced_ratio);
+    v("prep_final_equilibrium_converged", prep_final_equilibrium_converged);
+    v("shear_wall_s", shear_wall_s);
+    v("shear_steps", shear_steps);
+    v("us_per_particle_step", us_per_particle_step);
+    v("local_damping_deposit", local_damping_deposit);
+    v("local_damping_preparation", local_damping_preparation);
+    v("local_damping_shear", local_damping_shear);
+    v("timeseries_fnv1a", timeseries_fnv1a);
+    v("metrics_fnv1a", metrics_fnv1a);
+  }
+  template <class V>
+  void visit_fields(V&& v) const {
+    const_cast<CaseStatus*>(this)->visit_fields([&](const char* k, auto& f) { v(k, std::as_const(f)); });
+  }
+
+  // A field as it appears in the file ("" when unset or unknown): the generic access of the reports'
+  // provenance tables.
+  std::string text(const std::string& key) const;
+};
+
+// The file's text: "key,value" then one row per set field (strings CSV-quoted when needed, numbers
+// %.10g; unset ones left out).
+std::string status_csv(const CaseStatus& s);
+CaseStatus parse_status_csv(const std::string& text);
+
+// Atomic write of <dir>/status.csv.
+void write_case_status(const std::string& dir, const CaseStatus& s);
+// std::nullopt when <dir>/status.csv does not exist; throws common::FileError when it cannot be read.
+std::optional<CaseStatus> read_case_status(const std::string& dir);
+
+}  // namespace dem::ringshear
