@@ -15,6 +15,7 @@
 #include <iostream>
 #include <mutex>
 
+#include "dem/common/csv.hpp"
 #include "dem/common/names.hpp"
 #include "dem/common/toml_input.hpp"
 #include "dem/ringshear/config_toml.hpp"
@@ -46,7 +47,12 @@ int rank_of_world() {
 }
 
 int report(const std::string& study_dir, const std::string& report_dir) {
-  std::string name = std::filesystem::path(study_dir).lexically_normal().filename().string();
+  // the study's own name (study.csv), so that a copy of its results elsewhere (reports/<name>/data)
+  // rebuilds the same report; else the folder's name
+  std::string name;
+  if (std::filesystem::exists(study_dir + "/study.csv"))
+    name = common::read_key_values(study_dir + "/study.csv").get("name");
+  if (name.empty()) name = std::filesystem::path(study_dir).lexically_normal().filename().string();
   if (name.empty())
     name = std::filesystem::path(study_dir).lexically_normal().parent_path().filename().string();
   if (const std::string why = common::name_problem(name); !why.empty())
