@@ -9,6 +9,7 @@
 
 #include "dem/common/csv.hpp"
 #include "dem/common/files.hpp"
+#include "dem/common/strings.hpp"
 #include "dem/common/toml_input.hpp"
 #include "dem/ringshear/case_record.hpp"
 #include "dem/ringshear/config_toml.hpp"
@@ -42,12 +43,6 @@ double config_value(const rs::RingShearConfig& c, const std::string& key) {
   if (!n) return std::nan("");
   if (auto d = n->value<double>()) return *d;
   return std::nan("");
-}
-
-std::string g10(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
 }
 
 }  // namespace
@@ -315,7 +310,8 @@ std::vector<Evaluation> Evaluator::run_batch(const std::vector<std::pair<std::ve
     if (log) {
       std::string s = "eval " + std::to_string(ev.index) + " [" + ev.purpose +
                       (ev.seed_offset ? " seed+" + std::to_string(ev.seed_offset) : "") + "]";
-      for (std::size_t k = 0; k < s_.free.size(); ++k) s += " " + s_.free[k].name() + "=" + g10(ev.p[k]);
+      for (std::size_t k = 0; k < s_.free.size(); ++k)
+        s += " " + s_.free[k].name() + "=" + common::number_text(ev.p[k]);
       char b[128];
       std::snprintf(b, sizeof b, "  J = %.6g  (%d run, %d cached, %.0f s)", ev.J, ev.simulations, ev.cached,
                     ev.wall_s);
@@ -342,7 +338,7 @@ void Evaluator::write_csv() const {
     std::snprintf(b, sizeof b, ",%.10g,%s,%d,%d,%.1f", ev.J, ev.ok ? "ok" : "failed", ev.simulations,
                   ev.cached, ev.wall_s);
     o += b;
-    for (double y : ev.y) o += "," + (std::isfinite(y) ? g10(y) : std::string());
+    for (double y : ev.y) o += "," + (std::isfinite(y) ? common::number_text(y) : std::string());
     o += "\n";
   }
   fs::create_directories(run_.out_root);

@@ -125,8 +125,12 @@ bool KeyValues::has(std::string_view key) const {
 }
 
 KeyValues read_key_values(const std::string& path) {
+  return parse_key_values(read_text(path));
+}
+
+KeyValues parse_key_values(std::string_view text) {
   KeyValues kv;
-  const auto recs = parse_csv(read_text(path));
+  const auto recs = parse_csv(text);
   for (std::size_t r = 0; r < recs.size(); ++r) {
     const auto& rec = recs[r];
     if (r == 0 && rec.size() == 2 && rec[0] == "key" && rec[1] == "value") continue;

@@ -48,5 +48,6 @@ class KeyValues {
   bool has(std::string_view key) const;
 };
 KeyValues read_key_values(const std::string& path);  // throws FileError when unreadable
+KeyValues parse_key_values(std::string_view text);   // the same from a text
 
 }  // namespace common

@@ -1,6 +1,14 @@
 #include "dem/common/strings.hpp"
 
+#include <cstdio>
+
 namespace common {
+
+std::string number_text(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.10g", v);
+  return b;
+}
 
 std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> out;

@@ -7,20 +7,13 @@
 
 #include "dem/common/csv.hpp"
 #include "dem/common/files.hpp"
+#include "dem/common/strings.hpp"
 
 namespace dem::ringshear {
 
 std::string case_path(const std::string& dir, const char* file) {
   return dir + "/" + file;
 }
-
-namespace {
-std::string number_text(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
-}
-}  // namespace
 
 std::string CaseStatus::text(const std::string& key) const {
   std::string out;
@@ -29,7 +22,7 @@ std::string CaseStatus::text(const std::string& key) const {
     if constexpr (std::is_same_v<std::decay_t<decltype(f)>, std::string>)
       out = f;
     else if (!std::isnan(f))
-      out = number_text(f);
+      out = common::number_text(f);
   });
   return out;
 }
@@ -43,7 +36,7 @@ std::string status_csv(const CaseStatus& s) {
       o += std::string(k) + "," + common::csv_cell(f) + "\n";
     } else {
       if (std::isnan(f)) return;
-      o += std::string(k) + "," + number_text(f) + "\n";
+      o += std::string(k) + "," + common::number_text(f) + "\n";
     }
   });
   return o;
@@ -51,15 +44,7 @@ std::string status_csv(const CaseStatus& s) {
 
 CaseStatus parse_status_csv(const std::string& text) {
   CaseStatus s;
-  common::KeyValues kv;
-  const auto recs = common::parse_csv(text);
-  for (std::size_t r = 0; r < recs.size(); ++r) {
-    const auto& rec = recs[r];
-    if (rec.empty() || (r == 0 && rec.size() == 2 && rec[0] == "key" && rec[1] == "value")) continue;
-    std::string value;
-    for (std::size_t k = 1; k < rec.size(); ++k) value += (k > 1 ? "," : "") + rec[k];
-    kv.items.emplace_back(rec[0], value);
-  }
+  const common::KeyValues kv = common::parse_key_values(text);
   s.visit_fields([&](const char* k, auto& f) {
     if (!kv.has(k)) return;
     if constexpr (std::is_same_v<std::decay_t<decltype(f)>, std::string>)

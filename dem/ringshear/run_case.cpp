@@ -10,6 +10,7 @@
 
 #include "dem/checkpoint.hpp"
 #include "dem/common/files.hpp"
+#include "dem/common/strings.hpp"
 #include "dem/diagnostics.hpp"
 #include "dem/hash.hpp"
 #include "dem/ringshear/cache_file.hpp"
@@ -27,18 +28,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string num(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
-}
-
 std::string profile_csv(const std::vector<std::pair<double, std::vector<ProfileRow>>>& profiles) {
   std::string o = "shear_strain,z_mm,z_over_h,v_theta_mm_per_s,v_theta_over_wall,count\n";
   for (const auto& [g, rows] : profiles)
     for (const ProfileRow& r : rows)
-      o += num(g) + "," + num(r.z_mm) + "," + num(r.z_over_h) + "," + num(r.v_theta_mm_per_s) + "," +
-           num(r.v_over_wall) + "," + std::to_string(r.count) + "\n";
+      o += common::number_text(g) + "," + common::number_text(r.z_mm) + "," +
+           common::number_text(r.z_over_h) + "," + common::number_text(r.v_theta_mm_per_s) + "," +
+           common::number_text(r.v_over_wall) + "," + std::to_string(r.count) + "\n";
   return o;
 }
 
@@ -81,7 +77,7 @@ std::string series_csv(const std::vector<Sample>& s) {
   o += "\n";
   for (const Sample& x : s) {
     const auto row = as_row(x);
-    for (std::size_t k = 0; k < row.size(); ++k) o += (k ? "," : "") + num(row[k]);
+    for (std::size_t k = 0; k < row.size(); ++k) o += (k ? "," : "") + common::number_text(row[k]);
     o += "\n";
   }
   return o;
@@ -108,7 +104,7 @@ std::string metrics_csv(const Metrics& m) {
   std::string head, row;
   for (const auto& [k, v] : m.values) {
     head += (head.empty() ? "" : ",") + k;
-    row += (row.empty() ? "" : ",") + num(v);
+    row += (row.empty() ? "" : ",") + common::number_text(v);
   }
   return head + "\n" + row + "\n";
 }
@@ -193,15 +189,16 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
       res.prep = st.h.prep;
       res.resumed = true;
       log("resuming shear from " + ckpt +
-          " at gamma = " + num(st.series.empty() ? 0.0 : st.series.back().shear_strain));
+          " at gamma = " + common::number_text(st.series.empty() ? 0.0 : st.series.back().shear_strain));
     } else {
       PreparedSpecimen p = prepare_specimen(cfg, cache, hooks);
       w = std::move(p.world);
       cell = p.cell;
       res.prep = p.report;
       st = begin_shear(w, cell, cfg, p.report, hash);
-      log("shear: omega = " + num(cfg.omega()) + " rad/s, h0 = " + num(st.h.ref.h0 * 1e3) +
-          " mm, gamma_max = " + num(cfg.loading.shear_strain_max));
+      log("shear: omega = " + common::number_text(cfg.omega()) +
+          " rad/s, h0 = " + common::number_text(st.h.ref.h0 * 1e3) +
+          " mm, gamma_max = " + common::number_text(cfg.loading.shear_strain_max));
     }
   } catch (const std::exception& e) {
     res.status = "failed";
@@ -252,8 +249,8 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
   };
   write_status("complete", "", fnv_hex(series_text), fnv_hex(metrics_text));
   common::write_file_atomic(case_path(dir, case_files::kMetrics), metrics_text);
-  log("complete: " + std::to_string(st.h.steps) + " shear steps, " + num(res.shear_wall_s) + " s wall, " +
-      num(res.us_per_particle_step) + " us/particle-step");
+  log("complete: " + std::to_string(st.h.steps) + " shear steps, " + common::number_text(res.shear_wall_s) +
+      " s wall, " + common::number_text(res.us_per_particle_step) + " us/particle-step");
   return res;
 }
 

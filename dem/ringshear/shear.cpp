@@ -8,6 +8,7 @@
 
 #include "dem/checkpoint.hpp"
 #include "dem/common/files.hpp"
+#include "dem/common/strings.hpp"
 #include "dem/diagnostics.hpp"
 #include "dem/ringshear/run_case.hpp"
 #include "dem/vtk.hpp"
@@ -18,12 +19,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string num(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
-}
-
 bool escaped(const World& w, const Cell& cell, std::string& why) {
   const Particles& P = w.particles;
   const double top = cell.top_z(w);
@@ -31,8 +26,8 @@ bool escaped(const World& w, const Cell& cell, std::string& why) {
     const double r = P.radius[i];
     const double rho = std::hypot(P.x[i].x(), P.x[i].y());
     if (rho < cell.r_in - r || rho > cell.r_out + r || P.x[i].z() < -r || P.x[i].z() > top + r) {
-      why = "particle " + std::to_string(P.id[i]) + " left the cell at (" + num(P.x[i].x()) + ", " +
-            num(P.x[i].y()) + ", " + num(P.x[i].z()) + ") m";
+      why = "particle " + std::to_string(P.id[i]) + " left the cell at (" + common::number_text(P.x[i].x()) +
+            ", " + common::number_text(P.x[i].y()) + ", " + common::number_text(P.x[i].z()) + ") m";
       return true;
     }
   }
@@ -155,7 +150,7 @@ ShearOutcome run_shear(World& w, const Cell& cell, const RingShearConfig& cfg, S
       if (escaped(w, cell, fail)) break;
       const double ov = max_overlap_ratio(w);
       if (ov > cfg.numerics.max_overlap_ratio) {
-        fail = "overlap " + num(ov) + " of a radius exceeds numerics.max_overlap_ratio";
+        fail = "overlap " + common::number_text(ov) + " of a radius exceeds numerics.max_overlap_ratio";
         break;
       }
     }
@@ -189,7 +184,7 @@ ShearOutcome run_shear(World& w, const Cell& cell, const RingShearConfig& cfg, S
       return out;
     }
     if (step(w) != StepStatus::ok) {
-      fail = "non-finite state at t = " + num(w.time) + " s";
+      fail = "non-finite state at t = " + common::number_text(w.time) + " s";
       break;
     }
     {
