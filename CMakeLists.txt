@@ -16,6 +16,12 @@ option(RINGSHEAR_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 # acceptance checks can call build/bin/...
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# Results must not depend on the instruction set: no fused multiply-add where the source has a multiply
+# and an add (-march levels with FMA would otherwise contract them), so the vectorised contact kernel,
+# dispatched to AVX-512, AVX2 or SSE at load time, gives the bits of the scalar one
+# (dem/contact_batch.hpp).
+add_compile_options(-ffp-contract=off)
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(tomlplusplus REQUIRED)

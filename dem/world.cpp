@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "dem/contact_batch.hpp"
 #include "dem/hash.hpp"
 
 namespace dem {
@@ -537,7 +538,22 @@ void stage_neighbours(StepContext& c) {
   if (needs_rebuild(c.w)) rebuild_neighbours(c.w);
 }
 
-// Ball-ball contact law, parallel over rows: each pair writes only its own slots.
+// Writes a batch's results to the pair slots it was filled from.
+void store_batch(NeighbourData& nb, const PairBatch& b) {
+  for (int k = 0; k < b.count; ++k) {
+    const Index p = b.slot[k];
+    nb.pair_active[p] = 1;
+    nb.pair_hist[p].fs = Vec3(b.fsx[k], b.fsy[k], b.fsz[k]);
+    nb.pair_hist[p].mr = Vec3(b.mrx[k], b.mry[k], b.mrz[k]);
+    nb.pair_force[p] = Vec3(b.fx[k], b.fy[k], b.fz[k]);
+    nb.pair_torque_i[p] = Vec3(b.tix[k], b.tiy[k], b.tiz[k]);
+    nb.pair_torque_j[p] = Vec3(b.tjx[k], b.tjy[k], b.tjz[k]);
+  }
+}
+
+// Ball-ball contact law, parallel over rows: each pair writes only its own slots. The touching pairs of
+// a thread's rows are gathered into batches and evaluated by the vectorised kernel (contact_batch.hpp),
+// which gives each pair the bits of the scalar contact_force().
 void stage_contact_forces(StepContext& c) {
   Particles& P = c.P;
   NeighbourData& nb = c.nb;
@@ -545,46 +561,71 @@ void stage_contact_forces(StepContext& c) {
   const double dt = c.dt;
   const ContactModel& model = c.model;
   const LinearParams& bb = model.ball_ball;
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-  for (Index i = 0; i < n; ++i) {
-    const Vec3 xi = P.x[i];
-    const double ri = P.radius[i];
-    for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p) {
-      const Index j = nb.pair_j[p];
-      const int s = nb.pair_image[p];
-      // j, or its periodic image R^s x_j (velocity and spin rotated with it)
-      const Vec3 xj = s == 0 ? P.x[j] : c.w.periodic.rotate_point(rot(c.R, s), P.x[j]);
-      const Vec3 d = xi - xj;
-      const double rs = ri + P.radius[j];
-      const double dist2 = d.squaredNorm();
-      if (dist2 >= rs * rs) {
-        if (nb.pair_active[p]) {
-          nb.pair_active[p] = 0;
-          nb.pair_hist[p] = ContactHistory{};
-          nb.pair_force[p].setZero();
-          nb.pair_torque_i[p].setZero();
-          nb.pair_torque_j[p].setZero();
+#pragma omp parallel if (n >= kParallelMin)
+  {
+    PairBatch b;
+    const auto flush = [&] {
+      pair_contact_batch(bb, model, dt, b);
+      store_batch(nb, b);
+      b.count = 0;
+    };
+#pragma omp for schedule(static) nowait
+    for (Index i = 0; i < n; ++i) {
+      const Vec3 xi = P.x[i], vi = P.v[i], wi = P.w[i];
+      const double ri = P.radius[i], mi = P.mass[i];
+      for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p) {
+        const Index j = nb.pair_j[p];
+        const int s = nb.pair_image[p];
+        // j, or its periodic image R^s x_j (velocity and spin rotated with it)
+        const Vec3 xj = s == 0 ? P.x[j] : c.w.periodic.rotate_point(rot(c.R, s), P.x[j]);
+        const Vec3 d = xi - xj;
+        const double rs = ri + P.radius[j];
+        const double dist2 = d.squaredNorm();
+        if (dist2 >= rs * rs) {
+          if (nb.pair_active[p]) {
+            nb.pair_active[p] = 0;
+            nb.pair_hist[p] = ContactHistory{};
+            nb.pair_force[p].setZero();
+            nb.pair_torque_i[p].setZero();
+            nb.pair_torque_j[p].setZero();
+          }
+          continue;
         }
-        continue;
+        const int k = b.count++;
+        b.slot[k] = p;
+        b.dx[k] = d.x();
+        b.dy[k] = d.y();
+        b.dz[k] = d.z();
+        b.dist2[k] = dist2;
+        b.ri[k] = ri;
+        b.rj[k] = P.radius[j];
+        b.mi[k] = mi;
+        b.mj[k] = P.mass[j];
+        b.vix[k] = vi.x();
+        b.viy[k] = vi.y();
+        b.viz[k] = vi.z();
+        b.wix[k] = wi.x();
+        b.wiy[k] = wi.y();
+        b.wiz[k] = wi.z();
+        const Vec3 vj = s == 0 ? P.v[j] : Vec3(rot(c.R, s) * P.v[j]);
+        const Vec3 wj = s == 0 ? P.w[j] : Vec3(rot(c.R, s) * P.w[j]);
+        b.vjx[k] = vj.x();
+        b.vjy[k] = vj.y();
+        b.vjz[k] = vj.z();
+        b.wjx[k] = wj.x();
+        b.wjy[k] = wj.y();
+        b.wjz[k] = wj.z();
+        const ContactHistory& h = nb.pair_hist[p];
+        b.fsx[k] = h.fs.x();
+        b.fsy[k] = h.fs.y();
+        b.fsz[k] = h.fs.z();
+        b.mrx[k] = h.mr.x();
+        b.mry[k] = h.mr.y();
+        b.mrz[k] = h.mr.z();
+        if (b.count == PairBatch::B) flush();
       }
-      const double rj = P.radius[j];
-      const double dist = std::sqrt(dist2);
-      ContactGeom g;
-      g.n = d / dist;
-      g.delta = rs - dist;
-      const Vec3 vj = s == 0 ? P.v[j] : Vec3(rot(c.R, s) * P.v[j]);
-      const Vec3 wj = s == 0 ? P.w[j] : Vec3(rot(c.R, s) * P.w[j]);
-      g.v_rel = (P.v[i] - ri * P.w[i].cross(g.n)) - (vj + rj * wj.cross(g.n));
-      g.w_rel = P.w[i] - wj;
-      g.r_eff = ri * rj / rs;
-      g.m_eff = P.mass[i] * P.mass[j] / (P.mass[i] + P.mass[j]);
-      const ContactOut out = contact_force(bb, model, g, dt, nb.pair_hist[p]);
-      nb.pair_active[p] = 1;
-      nb.pair_force[p] = out.force;
-      const Vec3 nxs = g.n.cross(out.shear);
-      nb.pair_torque_i[p] = -ri * nxs + out.moment;
-      nb.pair_torque_j[p] = -rj * nxs - out.moment;
     }
+    if (b.count > 0) flush();
   }
 }
 

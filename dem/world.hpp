@@ -1,6 +1,8 @@
 // The simulated world and its time step. A step is a fixed sequence of named, timed stages:
 //   neighbours      rebuild the Verlet lists if any particle (or wall) moved more than the skin allows
-//   contact_forces  ball-ball contact law, parallel over pairs, each pair writes its own slot
+//   contact_forces  ball-ball contact law, parallel over pairs, each pair writes its own slot; the touching
+//                   pairs go through the law in batches, vectorised (contact_batch.hpp), bitwise the
+//                   scalar contact_force()
 //   walls           ball-wall contact law, parallel over particles (each writes its own candidate
 //                   slots), then the force and torque on each wall summed serially in a fixed order
 //   gather_integrate per particle (parallel): the sum of its own pair and wall slots in a fixed order,

@@ -1,0 +1,39 @@
+// Ball-ball contacts in batches: the contact law of contact_law.hpp, with the contact geometry and the
+// torques of the contact-forces stage, over a structure of arrays that the compiler vectorises (one
+// contact per SIMD lane).
+//
+// It is the same arithmetic as contact_force(), operation for operation (same expression trees, no fused
+// multiply-add, correctly rounded sqrt and division in every lane), so a contact's result is bitwise the
+// one of the scalar kernel, whichever lane or batch it lands in and whichever instruction set the
+// function was dispatched to (tests/dem/contact_batch_test.cpp checks this on random contacts).
+#pragma once
+
+#include "dem/contact_params.hpp"
+#include "dem/types.hpp"
+
+namespace dem {
+
+inline constexpr int kContactBatch = 64;
+
+// The inputs of one batch of touching ball-ball pairs (d = x_i - x_j with j's periodic image already
+// applied, its squared length, and the two bodies' state), the contact history in and out, and the
+// results. Filled lane by lane by the caller, evaluated by pair_contact_batch().
+struct alignas(64) PairBatch {
+  static constexpr int B = kContactBatch;
+  int count = 0;
+  Index slot[B];  // the pair's slot in NeighbourData (the caller's bookkeeping)
+  // inputs
+  double dx[B], dy[B], dz[B], dist2[B];
+  double ri[B], rj[B], mi[B], mj[B];
+  double vix[B], viy[B], viz[B], wix[B], wiy[B], wiz[B];
+  double vjx[B], vjy[B], vjz[B], wjx[B], wjy[B], wjz[B];
+  // history: in, and out after the call
+  double fsx[B], fsy[B], fsz[B], mrx[B], mry[B], mrz[B];
+  // results: force on i, torque on i, torque on j (in i's frame)
+  double fx[B], fy[B], fz[B], tix[B], tiy[B], tiz[B], tjx[B], tjy[B], tjz[B];
+};
+
+// Evaluates lanes [0, b.count) of b. Requires dist2 < (ri + rj)² > 0 in every lane (touching pairs).
+void pair_contact_batch(const LinearParams& p, const ContactModel& model, double dt, PairBatch& b);
+
+}  // namespace dem
