@@ -16,6 +16,22 @@ inline double dot3(double ax, double ay, double az, double bx, double by, double
   return ax * bx + ay * by + az * bz;
 }
 
+// rotate_into_plane() of contact_law.hpp on one lane: (x, y, z) projected on the plane normal to n and
+// rescaled to its old length, in place (unchanged if zero; zero if it lay along n).
+[[gnu::always_inline]] inline void rotate_lane(double& x, double& y, double& z, double nx, double ny,
+                                               double nz) {
+  const double mag2 = dot3(x, y, z, x, y, z);
+  const double an = dot3(x, y, z, nx, ny, nz);
+  const double px = x - an * nx, py = y - an * ny, pz = z - an * nz;
+  const double pm2 = dot3(px, py, pz, px, py, pz);
+  const double scale = std::sqrt(mag2 / pm2);
+  const bool keep = mag2 == 0.0, zero = pm2 == 0.0;
+  const double qx = px * scale, qy = py * scale, qz = pz * scale;
+  x = keep ? x : (zero ? 0.0 : qx);
+  y = keep ? y : (zero ? 0.0 : qy);
+  z = keep ? z : (zero ? 0.0 : qz);
+}
+
 // One instantiation per combination of the modes, so that no branch is left in the loop (GCC vectorises
 // only loops whose conditions it can turn into selects; loop-invariant mode flags stop it).
 template <bool NoTension, bool SlipMode, bool ShearDashpot, RollingModel Rolling>
@@ -55,18 +71,7 @@ template <bool NoTension, bool SlipMode, bool ShearDashpot, RollingModel Rolling
 
     // shear: the stored spring force rotated into the tangent plane (magnitude kept), incremented, capped
     double fsx = b.fsx[k], fsy = b.fsy[k], fsz = b.fsz[k];
-    {
-      const double mag2 = dot3(fsx, fsy, fsz, fsx, fsy, fsz);
-      const double an = dot3(fsx, fsy, fsz, nx, ny, nz);
-      const double px = fsx - an * nx, py = fsy - an * ny, pz = fsz - an * nz;
-      const double pm2 = dot3(px, py, pz, px, py, pz);
-      const double scale = std::sqrt(mag2 / pm2);
-      const bool keep = mag2 == 0.0, zero = pm2 == 0.0;
-      const double qx = px * scale, qy = py * scale, qz = pz * scale;
-      fsx = keep ? fsx : (zero ? 0.0 : qx);
-      fsy = keep ? fsy : (zero ? 0.0 : qy);
-      fsz = keep ? fsz : (zero ? 0.0 : qz);
-    }
+    rotate_lane(fsx, fsy, fsz, nx, ny, nz);
     fsx = fsx - ks_dt * vsx;
     fsy = fsy - ks_dt * vsy;
     fsz = fsz - ks_dt * vsz;
@@ -96,17 +101,9 @@ template <bool NoTension, bool SlipMode, bool ShearDashpot, RollingModel Rolling
     {
       // rrlinear: incremental spring k_r = k_s R̄², capped
       double mrx = b.mrx[k], mry = b.mry[k], mrz = b.mrz[k];
-      const double mag2 = dot3(mrx, mry, mrz, mrx, mry, mrz);
-      const double an = dot3(mrx, mry, mrz, nx, ny, nz);
-      const double px = mrx - an * nx, py = mry - an * ny, pz = mrz - an * nz;
-      const double pm2 = dot3(px, py, pz, px, py, pz);
-      const double scale = std::sqrt(mag2 / pm2);
-      const bool keep = mag2 == 0.0, zero = pm2 == 0.0;
+      double ix = mrx, iy = mry, iz = mrz;
+      rotate_lane(ix, iy, iz, nx, ny, nz);
       const double kr_dt = ks * r_eff * r_eff * dt;
-      const double qx = px * scale, qy = py * scale, qz = pz * scale;
-      const double ix = keep ? mrx : (zero ? 0.0 : qx);
-      const double iy = keep ? mry : (zero ? 0.0 : qy);
-      const double iz = keep ? mrz : (zero ? 0.0 : qz);
       double ux = ix - kr_dt * wbx, uy = iy - kr_dt * wby, uz = iz - kr_dt * wbz;
       const double u2 = dot3(ux, uy, uz, ux, uy, uz);
       const double ucap = m_max / std::sqrt(u2);
