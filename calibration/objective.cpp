@@ -33,16 +33,9 @@ std::string preparation_key(const std::string& key) {
   return "";
 }
 
-// The value of a config key in a resolved config (through its TOML form, so any key works).
+// The value of a free key in a resolved config, in the key's unit (NaN if it is not a number that is set).
 double config_value(const rs::RingShearConfig& c, const std::string& key) {
-  const toml::table t = toml::parse(rs::to_toml(c));
-  const auto dot = key.rfind('.');
-  const toml::node* n = t.at_path(key.substr(0, dot)).as_table()
-                            ? t.at_path(key.substr(0, dot)).as_table()->get(key.substr(dot + 1))
-                            : nullptr;
-  if (!n) return std::nan("");
-  if (auto d = n->value<double>()) return *d;
-  return std::nan("");
+  return rs::config_number(c, key).value_or(std::nan(""));
 }
 
 }  // namespace

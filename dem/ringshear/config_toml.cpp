@@ -158,6 +158,67 @@ struct KeyVisitor {
   void list(const std::string& k, std::vector<double>&, const Range&, Tag = {}) { add(k); }
 };
 
+// One number of the configuration by its key, in the key's unit: what to_toml writes for it (field / scale),
+// and what read_config stores for it (value x scale). Texts, choices and lists are not numbers.
+struct NumberVisitor {
+  std::string key;               // "section.key"
+  std::optional<double> set_to;  // set: the value in the key's unit; empty: get
+  std::optional<double> got;     // get: the value, when the key is a number that is set
+  bool found = false, numeric = false;
+  std::string sec;
+  void section(const std::string& s, Phase) { sec = s; }
+  bool is(const std::string& k) {
+    const bool hit = !found && key.size() == sec.size() + 1 + k.size() &&
+                     key.compare(0, sec.size(), sec) == 0 && key[sec.size()] == '.' &&
+                     key.compare(sec.size() + 1, k.size(), k) == 0;
+    found = found || hit;
+    return hit;
+  }
+  void check(const Range& r) {
+    if (!r.ok(*set_to))
+      throw InputError("set_config_number", 0, key,
+                       "must be " + r.describe() + " (given as " + toml_number(*set_to) + ")");
+  }
+  void number(const std::string& k, double& field, double scale, const Range& r, Tag = {}) {
+    if (!is(k)) return;
+    numeric = true;
+    if (!set_to) {
+      got = field / scale;
+      return;
+    }
+    check(r);
+    field = *set_to * scale;
+  }
+  void optional_number(const std::string& k, std::optional<double>& field, const Range& r, Tag = {}) {
+    if (!is(k)) return;
+    numeric = true;
+    if (!set_to) {
+      got = field;
+      return;
+    }
+    check(r);
+    field = *set_to;
+  }
+  template <class I>
+  void integer(const std::string& k, I& field, const Range& r, Tag = {}) {
+    if (!is(k)) return;
+    numeric = true;
+    if (!set_to) {
+      got = static_cast<double>(field);
+      return;
+    }
+    check(r);
+    if (std::trunc(*set_to) != *set_to) throw InputError("set_config_number", 0, key, "must be an integer");
+    field = static_cast<I>(*set_to);
+  }
+  void text(const std::string& k, std::string&, Tag = {}) { (void)is(k); }
+  template <class E>
+  void choice(const std::string& k, E&, const Names<E>&, Tag = {}) {
+    (void)is(k);
+  }
+  void list(const std::string& k, std::vector<double>&, const Range&, Tag = {}) { (void)is(k); }
+};
+
 // Applies one --set override to the parsed document, creating tables as needed.
 void apply_override(toml::table& root, const Override& o) {
   const std::string& key = o.key;
@@ -234,6 +295,29 @@ std::vector<std::string> valid_keys() {
   KeyVisitor k;
   visit_fields(k, c);
   return k.keys;
+}
+
+std::optional<double> config_number(const RingShearConfig& c, const std::string& key) {
+  RingShearConfig copy = c;
+  NumberVisitor v;
+  v.key = key;
+  visit_fields(v, copy);
+  return v.got;
+}
+
+void set_config_number(RingShearConfig& c, const std::string& key, double value) {
+  NumberVisitor v;
+  v.key = key;
+  v.set_to = value;
+  RingShearConfig copy = c;
+  visit_fields(v, copy);
+  if (!v.found) {
+    const std::string hint = common::closest_key(key, valid_keys());
+    throw InputError("set_config_number", 0, key,
+                     "unknown key" + (hint.empty() ? std::string() : "; did you mean '" + hint + "'?"));
+  }
+  if (!v.numeric) throw InputError("set_config_number", 0, key, "not a number (a text, a choice or a list)");
+  c = std::move(copy);
 }
 
 RingShearConfig read_config(const std::string& path, const Overrides& overrides) {

@@ -3,6 +3,7 @@
 // their physical range are rejected with the reason; every error names the file, line and key.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -42,6 +43,15 @@ std::string toml_number(double v);
 
 // Every valid key, "section.key" (for suggestions in other layers, e.g. sweep axes).
 std::vector<std::string> valid_keys();
+
+// Typed access to one number of the configuration by its key ("loading.normal_stress_kPa"), through the
+// schema, in the key's unit (the value to_toml writes and an override gives): numbers, integers and the
+// optional numbers when set. config_number: std::nullopt for an unknown key, a text, a choice, a list or an
+// unset optional number. set_config_number checks the key's range (and that an integer key gets an
+// integer), throwing common::InputError naming the key, and stores exactly what read_config would store for
+// the override key=toml_number(value); the cross-field checks of read_config (physical_check) are not run.
+std::optional<double> config_number(const RingShearConfig& c, const std::string& key);
+void set_config_number(RingShearConfig& c, const std::string& key, double value);
 
 // Cross-field physical checks (particles that cannot fit, flanges taller than the cell, dt above the
 // stable limit, ...). Returns "" if valid, otherwise the reason; `key` receives the offending key.

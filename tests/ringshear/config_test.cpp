@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -178,4 +179,54 @@ TEST_CASE("fixed deposit friction: the deposited bed is shared, the specimen is 
   // a deposit friction equal to the case's own changes nothing
   const auto same = read_config(path, parse_overrides({"preparation.deposit_ball_ball_mu=0.6"}));
   CHECK(dem::ringshear::specimen_key(same) == dem::ringshear::specimen_key(base));
+}
+
+TEST_CASE("typed access by key: the value to_toml writes, set like an override", "[ringshear][config]") {
+  using namespace dem::ringshear;
+  const std::string base_file = std::string(RINGSHEAR_SOURCE_DIR) + "/sweeps/smoke.toml";
+  RingShearConfig c = read_config(base_file);
+  c.preparation.ball_ball_mu = 0.3;  // one optional number set, the others unset
+  const toml::table t = toml::parse(to_toml(c));
+  int numbers = 0, set = 0;
+  for (const std::string& key : valid_keys()) {
+    INFO("key " << key);
+    // the value through the TOML text, as the calibration read it before the typed access
+    const auto dot = key.rfind('.');
+    const toml::table* sec = t.at_path(key.substr(0, dot)).as_table();
+    const toml::node* n = sec ? sec->get(key.substr(dot + 1)) : nullptr;
+    const std::optional<double> via_toml = n ? n->value<double>() : std::nullopt;
+    const std::optional<double> typed = config_number(c, key);
+    REQUIRE(typed.has_value() == via_toml.has_value());
+    if (!typed) continue;
+    ++numbers;
+    CHECK(std::memcmp(&*typed, &*via_toml, sizeof(double)) == 0);  // bit for bit
+    // a changed value: the same config as the override key=value
+    const bool integer = n->is_integer();
+    const double v = integer ? *typed + 1.0 : (*typed == 0.0 ? 0.01 : *typed * 1.05);
+    RingShearConfig by_override;
+    try {
+      by_override = read_config(
+          base_file, {{"preparation.ball_ball_mu", "0.3"},
+                      {key, integer ? std::to_string(static_cast<long long>(v)) : toml_number(v)}});
+    } catch (const common::InputError&) {
+      continue;  // not a valid change of this case (a cross-field check)
+    }
+    RingShearConfig typed_set = c;
+    set_config_number(typed_set, key, v);
+    CHECK(to_toml(typed_set) == to_toml(by_override));
+    CHECK(config_hash(typed_set) == config_hash(by_override));
+    ++set;
+  }
+  CHECK(numbers > 60);
+  CHECK(set > 55);
+  CHECK_FALSE(config_number(c, "contact.rolling_model"));
+  CHECK_FALSE(config_number(c, "preparation.ball_wall_mu"));  // unset
+  CHECK_FALSE(config_number(c, "loading.normal_stress"));
+  CHECK_THROWS_AS(set_config_number(c, "loading.normal_stress", 1.0), common::InputError);
+  CHECK_THROWS_AS(set_config_number(c, "contact.rolling_model", 1.0), common::InputError);
+  CHECK_THROWS_AS(set_config_number(c, "contact.ball_ball.mu", -1.0), common::InputError);
+  CHECK_THROWS_AS(set_config_number(c, "specimen.particles", 10.5), common::InputError);
+  set_config_number(c, "loading.normal_stress_kPa", 500.0);
+  CHECK(c.loading.normal_stress == 500e3);
+  CHECK(*config_number(c, "loading.normal_stress_kPa") == 500.0);
 }
