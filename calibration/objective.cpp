@@ -5,9 +5,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <set>
 
-#include "dem/common/csv.hpp"
 #include "dem/common/files.hpp"
 #include "dem/common/strings.hpp"
 #include "dem/common/toml_input.hpp"
@@ -251,25 +251,25 @@ std::vector<Evaluation> Evaluator::run_batch(const std::vector<std::pair<std::ve
   wall_ += wall;
 
   // metrics of every case of the batch
-  std::map<std::string, std::map<std::string, double>> metrics;
+  std::map<std::string, rs::Metrics> metrics;
   std::map<std::string, std::string> failures;
   for (const auto& sc : plan.cases) {
     const std::string d = cases_dir() + "/" + sc.id;
     std::string status = "missing", reason;
+    std::optional<rs::Metrics> m;
     try {
-      if (const auto st = dem::ringshear::read_case_status(d)) {
+      if (const auto st = rs::read_case_status(d)) {
         status = st->status;
         reason = st->reason;
       }
     } catch (const std::exception&) {
     }
-    const std::string metrics_file = dem::ringshear::case_path(d, dem::ringshear::case_files::kMetrics);
-    if (status != "complete" || !fs::exists(metrics_file)) {
+    if (status == "complete") m = rs::read_case_metrics(d);  // throws FileError when unreadable
+    if (status != "complete" || !m) {
       failures[sc.id] = status + (reason.empty() ? "" : ": " + reason);
       continue;
     }
-    const common::CsvTable m = common::read_csv(metrics_file);
-    for (const auto& h : m.header) metrics[sc.id][h] = m.number(0, h);
+    metrics[sc.id] = *m;
   }
   int left = ran;  // the cases run are attributed to the first evaluations that needed them
   for (auto& ev : evs) {
@@ -280,10 +280,7 @@ std::vector<Evaluation> Evaluator::run_batch(const std::vector<std::pair<std::ve
       while (!(cases_[c] == t.c)) ++c;
       const std::string& id = ev.case_ids[c];
       double y = std::nan("");
-      if (!failures.count(id)) {
-        auto it = metrics[id].find(t.metric);
-        if (it != metrics[id].end()) y = it->second;
-      }
+      if (!failures.count(id)) y = metrics[id].get(t.metric);  // a target's metric is a metric name
       ev.y.push_back(y);
       if (!std::isfinite(y)) {
         ev.ok = false;

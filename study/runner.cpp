@@ -13,6 +13,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -46,21 +47,6 @@ std::map<std::string, std::string> read_kv(const std::string& path) {
     if (c != std::string::npos) kv[line.substr(0, c)] = line.substr(c + 1);
   }
   return kv;
-}
-
-std::pair<std::vector<std::string>, std::vector<std::string>> read_row_csv(const std::string& path) {
-  std::ifstream in(path);
-  std::string head, row;
-  std::getline(in, head);
-  std::getline(in, row);
-  auto split = [](const std::string& s) {
-    std::vector<std::string> out;
-    std::stringstream ss(s);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) out.push_back(cell);
-    return out;
-  };
-  return {split(head), split(row)};
 }
 
 std::string case_dir(const std::string& study_dir, const Case& c) {
@@ -161,12 +147,20 @@ std::string build_summary(const Plan& plan, const std::string& study_dir) {
         if (k == a) v = common::unquote(x);
       o += "," + common::csv_cell(v);
     }
-    std::map<std::string, std::string> mv;
-    if (status == "complete" && fs::exists(rs::case_path(d, rs::case_files::kMetrics))) {
-      auto [h, r] = read_row_csv(rs::case_path(d, rs::case_files::kMetrics));
-      for (std::size_t k = 0; k < h.size() && k < r.size(); ++k) mv[h[k]] = r[k];
+    std::optional<rs::Metrics> mv;
+    std::vector<std::string> absent;  // metrics the file lacks: empty cells, as for a case without metrics
+    if (status == "complete") {
+      try {
+        mv = rs::read_case_metrics(d, &absent);
+      } catch (const std::exception&) {
+      }
     }
-    for (const auto& m : metrics) o += "," + mv[m];
+    if (mv)
+      mv->visit_fields([&](const char* k, const double& v, const char*) {
+        o += "," + (std::find(absent.begin(), absent.end(), k) != absent.end() ? "" : common::number_text(v));
+      });
+    else
+      for (std::size_t k = 0; k < metrics.size(); ++k) o += ",";
     // the preparation counts only where this case did it (not taken from the specimen cache)
     double wall = (st.prep_from_cache == 0.0 ? st.prep_wall_s : 0.0) + st.shear_wall_s;
     if (!std::isfinite(wall)) wall = 0.0;

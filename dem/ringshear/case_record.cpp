@@ -65,4 +65,10 @@ std::optional<CaseStatus> read_case_status(const std::string& dir) {
   return parse_status_csv(common::read_text(path));
 }
 
+std::optional<Metrics> read_case_metrics(const std::string& dir, std::vector<std::string>* absent) {
+  const std::string path = case_path(dir, case_files::kMetrics);
+  if (!std::filesystem::exists(path)) return std::nullopt;
+  return parse_metrics_csv(common::read_text(path), absent);
+}
+
 }  // namespace dem::ringshear

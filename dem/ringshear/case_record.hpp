@@ -15,6 +15,9 @@
 #include <optional>
 #include <string>
 #include <utility>
+#include <vector>
+
+#include "dem/ringshear/metrics.hpp"
 
 namespace dem::ringshear {
 
@@ -103,5 +106,9 @@ CaseStatus parse_status_csv(const std::string& text);
 void write_case_status(const std::string& dir, const CaseStatus& s);
 // std::nullopt when <dir>/status.csv does not exist; throws common::FileError when it cannot be read.
 std::optional<CaseStatus> read_case_status(const std::string& dir);
+
+// <dir>/metrics.csv (parse_metrics_csv, dem/ringshear/metrics.hpp): std::nullopt when it does not exist;
+// throws common::FileError when it cannot be read. Whether the case is complete is status.csv's to say.
+std::optional<Metrics> read_case_metrics(const std::string& dir, std::vector<std::string>* absent = nullptr);
 
 }  // namespace dem::ringshear

@@ -3,52 +3,65 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 
 #include "dem/averaging.hpp"
+#include "dem/common/strings.hpp"
 #include "dem/diagnostics.hpp"
 
 namespace dem::ringshear {
 
-static_assert(sizeof(Sample) == kSampleColumns * sizeof(double));
-
 const std::vector<std::string>& sample_columns() {
-  static const std::vector<std::string> c{"time_s",
-                                          "theta_deg",
-                                          "shear_strain",
-                                          "vol_strain",
-                                          "height_mm",
-                                          "sigma_n_kPa",
-                                          "tau_bottom_kPa",
-                                          "tau_top_kPa",
-                                          "q_kPa",
-                                          "p_kPa",
-                                          "tau_thetaz_kPa",
-                                          "porosity",
-                                          "porosity_rve",
-                                          "cn",
-                                          "cn_rve",
-                                          "cn_mech",
-                                          "kinetic_energy_J",
-                                          "unbalanced_ratio",
-                                          "inertial_number",
-                                          "servo_error_kPa",
-                                          "tau_over_sigma",
-                                          "sigma_zz_kPa",
-                                          "sigma_zz_gap_kPa",
-                                          "q_bb_kPa"};
+  static const std::vector<std::string> c = [] {
+    std::vector<std::string> n;
+    Sample{}.visit_fields([&](const char* k, const double&, const char*) { n.emplace_back(k); });
+    return n;
+  }();
   return c;
 }
 
-std::vector<double> as_row(const Sample& s) {
-  std::vector<double> r(kSampleColumns);
-  std::memcpy(r.data(), &s, sizeof(Sample));
-  return r;
+std::string series_csv(const std::vector<Sample>& s) {
+  std::string o;
+  const auto& cols = sample_columns();
+  for (std::size_t k = 0; k < cols.size(); ++k) o += (k ? "," : "") + cols[k];
+  o += "\n";
+  for (const Sample& x : s) {
+    bool first = true;
+    x.visit_fields([&](const char*, const double& v, const char*) {
+      o += (first ? "" : ",") + common::number_text(v);
+      first = false;
+    });
+    o += "\n";
+  }
+  return o;
 }
 
-Sample from_row(const std::vector<double>& row) {
-  Sample s{};
-  std::memcpy(&s, row.data(), sizeof(Sample));
-  return s;
+std::vector<Sample> read_series_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw DemError("cannot read " + path);
+  std::string line;
+  std::getline(in, line);
+  const std::vector<std::string> header = common::split(line, ',');
+  std::vector<std::size_t> at;  // the file's column of each field
+  for (const auto& name : sample_columns()) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    if (it == header.end()) throw DemError(path + ": no column " + name);
+    at.push_back(static_cast<std::size_t>(it - header.begin()));
+  }
+  std::vector<Sample> out;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) row.push_back(std::stod(cell));
+    if (row.size() != header.size()) throw DemError(path + ": wrong number of columns");
+    Sample x{};
+    std::size_t k = 0;
+    x.visit_fields([&](const char*, double& f, const char*) { f = row[at[k++]]; });
+    out.push_back(x);
+  }
+  return out;
 }
 
 double granular_volume(const World& w, const Cell& cell) {

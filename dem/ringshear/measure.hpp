@@ -25,6 +25,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "dem/ringshear/cell.hpp"
@@ -32,17 +33,57 @@
 
 namespace dem::ringshear {
 
+// One row of timeseries.csv. The column of each field is its name, and its unit the name's suffix
+// ("-": dimensionless); visit_fields lists them once, in file order, for the writer, the reader and
+// sample_columns().
 struct Sample {
   double time_s, theta_deg, shear_strain, vol_strain, height_mm, sigma_n_kPa, tau_bottom_kPa, tau_top_kPa,
       q_kPa, p_kPa, tau_thetaz_kPa, porosity, porosity_rve, cn, cn_rve, cn_mech, kinetic_energy_J,
       unbalanced_ratio, inertial_number, servo_error_kPa, tau_over_sigma, sigma_zz_kPa, sigma_zz_gap_kPa,
       q_bb_kPa;
+
+  // v(name, field, unit) with field a double&
+  template <class V>
+  void visit_fields(V&& v) {
+    v("time_s", time_s, "s");
+    v("theta_deg", theta_deg, "deg");
+    v("shear_strain", shear_strain, "-");
+    v("vol_strain", vol_strain, "-");
+    v("height_mm", height_mm, "mm");
+    v("sigma_n_kPa", sigma_n_kPa, "kPa");
+    v("tau_bottom_kPa", tau_bottom_kPa, "kPa");
+    v("tau_top_kPa", tau_top_kPa, "kPa");
+    v("q_kPa", q_kPa, "kPa");
+    v("p_kPa", p_kPa, "kPa");
+    v("tau_thetaz_kPa", tau_thetaz_kPa, "kPa");
+    v("porosity", porosity, "-");
+    v("porosity_rve", porosity_rve, "-");
+    v("cn", cn, "-");
+    v("cn_rve", cn_rve, "-");
+    v("cn_mech", cn_mech, "-");
+    v("kinetic_energy_J", kinetic_energy_J, "J");
+    v("unbalanced_ratio", unbalanced_ratio, "-");
+    v("inertial_number", inertial_number, "-");
+    v("servo_error_kPa", servo_error_kPa, "kPa");
+    v("tau_over_sigma", tau_over_sigma, "-");
+    v("sigma_zz_kPa", sigma_zz_kPa, "kPa");
+    v("sigma_zz_gap_kPa", sigma_zz_gap_kPa, "kPa");
+    v("q_bb_kPa", q_bb_kPa, "kPa");
+  }
+  template <class V>
+  void visit_fields(V&& v) const {
+    const_cast<Sample*>(this)->visit_fields(
+        [&](const char* k, double& f, const char* unit) { v(k, std::as_const(f), unit); });
+  }
 };
-inline constexpr int kSampleColumns = 24;
-// Column names, in the order of Sample's fields.
+// Column names, in the order of visit_fields.
 const std::vector<std::string>& sample_columns();
-std::vector<double> as_row(const Sample& s);
-Sample from_row(const std::vector<double>& row);
+
+// timeseries.csv: the header of sample_columns() and one row per sample (%.10g).
+std::string series_csv(const std::vector<Sample>& s);
+// The reverse, columns by name (every column of sample_columns() must be there); throws DemError naming
+// the file when it cannot be read or is malformed.
+std::vector<Sample> read_series_csv(const std::string& path);
 
 struct ShearReference {
   double h0 = 0.0;      // specimen height at the start of shear [m]

@@ -5,12 +5,18 @@
 #include <limits>
 #include <stdexcept>
 
+#include "dem/common/csv.hpp"
+#include "dem/common/strings.hpp"
+
 namespace dem::ringshear {
 
 double Metrics::get(const std::string& name) const {
-  for (const auto& [k, v] : values)
-    if (k == name) return v;
-  throw std::out_of_range("no metric " + name);
+  const double* found = nullptr;
+  visit_fields([&](const char* k, const double& f, const char*) {
+    if (!found && name == k) found = &f;
+  });
+  if (!found) throw std::out_of_range("no metric " + name);
+  return *found;
 }
 
 namespace {
@@ -40,12 +46,8 @@ double mean_from(const std::vector<Sample>& s, double gamma_from, F f) {
 
 Metrics compute_metrics(const std::vector<Sample>& s, double window) {
   Metrics m;
-  auto add = [&](const std::string& k, double v) { m.values.emplace_back(k, v); };
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  if (s.empty()) {
-    for (const auto& k : metric_names()) add(k, nan);
-    return m;
-  }
+  if (s.empty()) return m;  // every metric NaN
   const double g_end = s.back().shear_strain;
   const double g_res = g_end - window;
   const auto [q_peak, iq] = peak_of(s, [](const Sample& x) { return x.q_kPa; });
@@ -61,44 +63,68 @@ Metrics compute_metrics(const std::vector<Sample>& s, double window) {
       smean += x.sigma_n_kPa;
       ++ns;
     }
-  add("peak_q_kPa", q_peak);
-  add("gamma_at_peak_q", s[iq].shear_strain);
-  add("residual_q_kPa", mean_from(s, g_res, [](const Sample& x) { return x.q_kPa; }));
-  add("peak_tau_kPa", t_peak);
-  add("gamma_at_peak_tau", s[it].shear_strain);
-  add("residual_tau_kPa", mean_from(s, g_res, [](const Sample& x) { return x.tau_bottom_kPa; }));
-  add("residual_tau_top_kPa", mean_from(s, g_res, [](const Sample& x) { return x.tau_top_kPa; }));
-  add("residual_tau_thetaz_kPa", mean_from(s, g_res, [](const Sample& x) { return x.tau_thetaz_kPa; }));
-  add("residual_sigma_zz_kPa", mean_from(s, g_res, [](const Sample& x) { return x.sigma_zz_kPa; }));
-  add("peak_tau_over_sigma", r_peak);
-  add("residual_tau_over_sigma", mean_from(s, g_res, [](const Sample& x) { return x.tau_over_sigma; }));
-  add("vol_strain_at_peak_q", s[iq].vol_strain);
-  add("final_vol_strain", s.back().vol_strain);
-  add("final_porosity", s.back().porosity);
-  add("final_porosity_rve", s.back().porosity_rve);
-  add("final_cn", s.back().cn);
-  add("final_cn_rve", s.back().cn_rve);
-  add("final_cn_mech", s.back().cn_mech);
-  add("residual_porosity", mean_from(s, g_res, [](const Sample& x) { return x.porosity; }));
-  add("residual_cn", mean_from(s, g_res, [](const Sample& x) { return x.cn; }));
-  add("sigma_n_min_kPa", ns ? smin : nan);
-  add("sigma_n_max_kPa", ns ? smax : nan);
-  add("sigma_n_mean_kPa", ns ? smean / ns : nan);
-  add("mean_inertial_number", mean_from(s, 0.0, [](const Sample& x) { return x.inertial_number; }));
-  add("h0_mm", s.front().height_mm);
-  add("final_shear_strain", g_end);
+  m.peak_q_kPa = q_peak;
+  m.gamma_at_peak_q = s[iq].shear_strain;
+  m.residual_q_kPa = mean_from(s, g_res, [](const Sample& x) { return x.q_kPa; });
+  m.peak_tau_kPa = t_peak;
+  m.gamma_at_peak_tau = s[it].shear_strain;
+  m.residual_tau_kPa = mean_from(s, g_res, [](const Sample& x) { return x.tau_bottom_kPa; });
+  m.residual_tau_top_kPa = mean_from(s, g_res, [](const Sample& x) { return x.tau_top_kPa; });
+  m.residual_tau_thetaz_kPa = mean_from(s, g_res, [](const Sample& x) { return x.tau_thetaz_kPa; });
+  m.residual_sigma_zz_kPa = mean_from(s, g_res, [](const Sample& x) { return x.sigma_zz_kPa; });
+  m.peak_tau_over_sigma = r_peak;
+  m.residual_tau_over_sigma = mean_from(s, g_res, [](const Sample& x) { return x.tau_over_sigma; });
+  m.vol_strain_at_peak_q = s[iq].vol_strain;
+  m.final_vol_strain = s.back().vol_strain;
+  m.final_porosity = s.back().porosity;
+  m.final_porosity_rve = s.back().porosity_rve;
+  m.final_cn = s.back().cn;
+  m.final_cn_rve = s.back().cn_rve;
+  m.final_cn_mech = s.back().cn_mech;
+  m.residual_porosity = mean_from(s, g_res, [](const Sample& x) { return x.porosity; });
+  m.residual_cn = mean_from(s, g_res, [](const Sample& x) { return x.cn; });
+  m.sigma_n_min_kPa = ns ? smin : nan;
+  m.sigma_n_max_kPa = ns ? smax : nan;
+  m.sigma_n_mean_kPa = ns ? smean / ns : nan;
+  m.mean_inertial_number = mean_from(s, 0.0, [](const Sample& x) { return x.inertial_number; });
+  m.h0_mm = s.front().height_mm;
+  m.final_shear_strain = g_end;
   return m;
 }
 
 std::vector<std::string> metric_names() {
   static const std::vector<std::string> names = [] {
-    Sample a{};
-    a.shear_strain = 0.0;
     std::vector<std::string> n;
-    for (const auto& [k, v] : compute_metrics({a}, 0.1).values) n.push_back(k);
+    Metrics{}.visit_fields([&](const char* k, const double&, const char*) { n.emplace_back(k); });
     return n;
   }();
   return names;
+}
+
+std::string metrics_csv(const Metrics& m) {
+  std::string head, row;
+  m.visit_fields([&](const char* k, const double& v, const char*) {
+    head += (head.empty() ? "" : ",") + std::string(k);
+    row += (row.empty() ? "" : ",") + common::number_text(v);
+  });
+  return head + "\n" + row + "\n";
+}
+
+Metrics parse_metrics_csv(const std::string& text, std::vector<std::string>* absent) {
+  const auto records = common::parse_csv(text);
+  Metrics m;
+  m.visit_fields([&](const char* k, double& f, const char*) {
+    bool have = false;
+    if (records.size() >= 2)
+      for (std::size_t c = 0; c < records[0].size() && c < records[1].size(); ++c)
+        if (records[0][c] == k) {
+          f = common::parse_number(records[1][c]);
+          have = true;
+          break;
+        }
+    if (!have && absent) absent->emplace_back(k);
+  });
+  return m;
 }
 
 }  // namespace dem::ringshear

@@ -70,45 +70,6 @@ std::string case_id(const RingShearConfig& cfg) {
                      cfg.contact.ball_ball.mu_r > 0.0 && cfg.contact.rolling != RollingModel::none);
 }
 
-std::string series_csv(const std::vector<Sample>& s) {
-  std::string o;
-  const auto& cols = sample_columns();
-  for (std::size_t k = 0; k < cols.size(); ++k) o += (k ? "," : "") + cols[k];
-  o += "\n";
-  for (const Sample& x : s) {
-    const auto row = as_row(x);
-    for (std::size_t k = 0; k < row.size(); ++k) o += (k ? "," : "") + common::number_text(row[k]);
-    o += "\n";
-  }
-  return o;
-}
-
-std::vector<Sample> read_series_csv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw DemError("cannot read " + path);
-  std::string line;
-  std::getline(in, line);
-  std::vector<Sample> out;
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) row.push_back(std::stod(cell));
-    if (row.size() != sample_columns().size()) throw DemError(path + ": wrong number of columns");
-    out.push_back(from_row(row));
-  }
-  return out;
-}
-
-std::string metrics_csv(const Metrics& m) {
-  std::string head, row;
-  for (const auto& [k, v] : m.values) {
-    head += (head.empty() ? "" : ",") + k;
-    row += (row.empty() ? "" : ",") + common::number_text(v);
-  }
-  return head + "\n" + row + "\n";
-}
-
 CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
   CaseResult res;
   const std::string id = opt.case_id.empty() ? case_id(cfg) : opt.case_id;

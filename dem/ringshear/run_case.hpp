@@ -3,7 +3,7 @@
 // Outputs in <out_root>/<name>/<case_id>/ (all written atomically):
 //   config.toml        the resolved configuration
 //   status.csv         status (running | complete | failed), reason, hashes, timings, provenance
-//   timeseries.csv     one row per sample_strain of gamma (columns: sample_columns())
+//   timeseries.csv     one row per sample_strain of gamma (columns: sample_columns(), measure.hpp)
 //   metrics.csv        one row of named metrics — only written when the case completed
 //   profile.csv        tangential velocity profiles across the height at output.profile_strains
 //   log.txt            the case's log
@@ -52,10 +52,5 @@ struct CaseResult {
 std::string case_id(const RingShearConfig& cfg);
 
 CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt);
-
-// CSV helpers shared with the study layer.
-std::string series_csv(const std::vector<Sample>& s);
-std::vector<Sample> read_series_csv(const std::string& path);
-std::string metrics_csv(const Metrics& m);
 
 }  // namespace dem::ringshear

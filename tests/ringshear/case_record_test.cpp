@@ -1,9 +1,15 @@
 // status.csv through its one module (dem/ringshear/case_record.hpp): the text it writes, a round trip of
-// every field, reasons with commas and quotes, files of older builds, and the generic by-key access.
+// every field, reasons with commas and quotes, files of older builds, and the generic by-key access; the
+// schemas of metrics.csv and timeseries.csv, checked byte for byte on a committed case.
 #include "dem/ringshear/case_record.hpp"
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 using dem::ringshear::CaseStatus;
 
@@ -63,4 +69,91 @@ TEST_CASE("case status: reasons with commas and quotes, older files, unknown key
   CHECK(old.text("shear_wall_s").empty());
   CHECK(old.text("no_such_key").empty());
   CHECK(old.text("prep_wall_s") == "12.5");
+}
+
+// ---------------------------------------------------------------- metrics.csv and timeseries.csv
+namespace {
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+const std::string kCommittedCase = std::string(RINGSHEAR_SOURCE_DIR) + "/reports/rate_sweep/data/HR-200";
+}  // namespace
+
+TEST_CASE("metrics: one schema for the names, the file and get()", "[ringshear][case_record]") {
+  using namespace dem::ringshear;
+  // the file's columns, in order (a change here changes every metrics.csv and summary.csv)
+  const std::vector<std::string> names{"peak_q_kPa",
+                                       "gamma_at_peak_q",
+                                       "residual_q_kPa",
+                                       "peak_tau_kPa",
+                                       "gamma_at_peak_tau",
+                                       "residual_tau_kPa",
+                                       "residual_tau_top_kPa",
+                                       "residual_tau_thetaz_kPa",
+                                       "residual_sigma_zz_kPa",
+                                       "peak_tau_over_sigma",
+                                       "residual_tau_over_sigma",
+                                       "vol_strain_at_peak_q",
+                                       "final_vol_strain",
+                                       "final_porosity",
+                                       "final_porosity_rve",
+                                       "final_cn",
+                                       "final_cn_rve",
+                                       "final_cn_mech",
+                                       "residual_porosity",
+                                       "residual_cn",
+                                       "sigma_n_min_kPa",
+                                       "sigma_n_max_kPa",
+                                       "sigma_n_mean_kPa",
+                                       "mean_inertial_number",
+                                       "h0_mm",
+                                       "final_shear_strain"};
+  CHECK(metric_names() == names);
+  Metrics m;
+  int k = 0;
+  m.visit_fields([&](const char* name, double& f, const char* unit) {
+    f = 0.25 * ++k;
+    CHECK(std::string(unit).size() > 0);
+    CHECK(m.get(name) == f);
+  });
+  m.sigma_n_min_kPa = std::nan("");  // undefined metrics are written as nan
+  const std::string text = metrics_csv(m);
+  CHECK(text.find(",nan,") != std::string::npos);
+  std::vector<std::string> absent;
+  const Metrics back = parse_metrics_csv(text, &absent);
+  CHECK(absent.empty());
+  CHECK(metrics_csv(back) == text);
+  CHECK(back.get("h0_mm") == m.h0_mm);  // %.10g: exact for these values
+  CHECK_THROWS_AS(m.get("peak_q"), std::out_of_range);
+  // a file of another build: a column missing, one unknown, another order
+  const Metrics old = parse_metrics_csv("final_cn,extra,peak_q_kPa\n4.5,1,120\n", &absent);
+  CHECK(old.peak_q_kPa == 120.0);
+  CHECK(old.final_cn == 4.5);
+  CHECK(std::isnan(old.residual_q_kPa));
+  CHECK(absent.size() == names.size() - 2);
+  // a committed case: read and written again, byte for byte
+  const std::string committed = slurp(kCommittedCase + "/metrics.csv");
+  REQUIRE(!committed.empty());
+  CHECK(metrics_csv(parse_metrics_csv(committed)) == committed);
+  const auto read = read_case_metrics(kCommittedCase);
+  REQUIRE(read);
+  CHECK(metrics_csv(*read) == committed);
+  CHECK_FALSE(read_case_metrics(std::string(RINGSHEAR_SOURCE_DIR) + "/reports"));
+}
+
+TEST_CASE("time series: one schema for the columns, the writer and the reader", "[ringshear][case_record]") {
+  using namespace dem::ringshear;
+  CHECK(sample_columns().size() == sizeof(Sample) / sizeof(double));  // every field is a column
+  CHECK(sample_columns().front() == "time_s");
+  CHECK(sample_columns().back() == "q_bb_kPa");
+  // a committed case's timeseries.csv: read and written again, byte for byte
+  const std::string path = kCommittedCase + "/timeseries.csv";
+  const std::string committed = slurp(path);
+  const auto series = read_series_csv(path);
+  REQUIRE(series.size() > 100);
+  CHECK(series_csv(series) == committed);
+  CHECK(series.back().shear_strain == Approx(0.4).epsilon(0.01));
 }

@@ -134,7 +134,7 @@ fs::path make_study(const fs::path& root) {
     } else {
       const auto ts = series(s);
       const auto m = dem::ringshear::compute_metrics(ts, 0.05);
-      for (const auto& [k, v] : m.values) row += "," + num(v);
+      m.visit_fields([&](const char*, const double& v, const char*) { row += "," + num(v); });
       put(cd / "timeseries.csv", dem::ringshear::series_csv(ts));
       put(cd / "metrics.csv", dem::ringshear::metrics_csv(m));
       put(cd / "profile.csv", profile_csv(s));
