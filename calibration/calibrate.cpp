@@ -46,7 +46,7 @@ CalibrationResult run_calibration(Evaluator& ev) {
 
   // 0. the start itself (NLopt's BOBYQA moves a start closer than one initial step to a bound inwards,
   //    so its first evaluation need not be the start)
-  const Evaluation first = ev.evaluate({r.start}, "start")[0];
+  const Evaluation first = ev.evaluate({r.start}, Purpose::start)[0];
   r.J_start = first.J;
   r.start_cases = first.case_ids;
 
@@ -54,14 +54,16 @@ CalibrationResult run_calibration(Evaluator& ev) {
   //    when a central-difference point is better than the optimum, the optimiser stopped in a local dip,
   //    and it restarts from that point with the central-difference step as its first step (at most
   //    `restarts` times).
-  const Objective f = [&](const std::vector<double>& u) { return ev.evaluate({to_p(u)}, "optimise")[0].J; };
+  const Objective f = [&](const std::vector<double>& u) {
+    return ev.evaluate({to_p(u)}, Purpose::optimise)[0].J;
+  };
   const std::size_t m = ev.targets().targets.size();
   r.fd_step.resize(n);
   for (std::size_t k = 0; k < n; ++k) r.fd_step[k] = s.fd_step * range[k];
   std::vector<Evaluation> jac_evals;
   const BatchFn batch = [&](const std::vector<std::vector<double>>& pts) {
     std::vector<std::vector<double>> ys;
-    jac_evals = ev.evaluate(pts, "jacobian");
+    jac_evals = ev.evaluate(pts, Purpose::jacobian);
     for (const auto& e : jac_evals) {
       if (!e.ok) throw std::runtime_error("a central-difference case failed: " + e.failure);
       ys.push_back(e.y);
@@ -81,7 +83,7 @@ CalibrationResult run_calibration(Evaluator& ev) {
     const MetricBatchFn model = [&](const std::vector<std::vector<double>>& us) {
       std::vector<std::vector<double>> ps, rows;
       for (const auto& u : us) ps.push_back(to_p(u));
-      for (const Evaluation& e : ev.evaluate(ps, design ? "design" : "infill"))
+      for (const Evaluation& e : ev.evaluate(ps, design ? Purpose::design : Purpose::infill))
         rows.push_back(e.ok ? e.y : std::vector<double>(m, std::nan("")));
       design = false;
       r.optimiser_evaluations += static_cast<int>(us.size());
@@ -110,7 +112,7 @@ CalibrationResult run_calibration(Evaluator& ev) {
       std::vector<int> seeds;
       for (int k = 0; k < s.replicates; ++k) seeds.push_back(k);
       std::vector<std::vector<double>> rows;
-      for (const Evaluation& e : ev.evaluate_seeds(to_p(r.sur.u_best), seeds, "noise"))
+      for (const Evaluation& e : ev.evaluate_seeds(to_p(r.sur.u_best), seeds, Purpose::noise))
         if (e.ok) rows.push_back(e.y);
       if (rows.size() >= 2) {
         r.noise = replicate_noise(rows);
@@ -123,7 +125,7 @@ CalibrationResult run_calibration(Evaluator& ev) {
             "posterior ignore the packing noise");
       }
     }
-    const Evaluation best = ev.evaluate({to_p(r.sur.u_best)}, "confirm")[0];
+    const Evaluation best = ev.evaluate({to_p(r.sur.u_best)}, Purpose::confirm)[0];
     r.best = best.p;
     r.J_best = best.J;
     r.best_index = best.index;
@@ -131,12 +133,13 @@ CalibrationResult run_calibration(Evaluator& ev) {
     r.best_cases = best.case_ids;
     r.successful_evaluations = best.ok ? 1 : 0;
     for (const Evaluation& e : ev.history())
-      if (e.ok && (e.purpose == "design" || e.purpose == "infill" || e.purpose == "start"))
+      if (e.ok &&
+          (e.purpose == Purpose::design || e.purpose == Purpose::infill || e.purpose == Purpose::start))
         ++r.successful_evaluations;
     if (!best.ok)
       r.warnings.push_back("the simulation at the surrogate's optimum failed (" + best.failure +
                            "): the reported best point is the surrogate's prediction, unconfirmed");
-    if (s.sensitivity != "none") jac = central_jacobian(batch, r.best, r.fd_step, lo, hi);
+    if (s.sensitivity != Sensitivity::none) jac = central_jacobian(batch, r.best, r.fd_step, lo, hi);
   }
   for (int round = 0; !r.surrogate; ++round) {
     const OptimizerResult o = minimize(f, u0, std::vector<double>(n, 0.0), std::vector<double>(n, 1.0), oo);
@@ -147,7 +150,7 @@ CalibrationResult run_calibration(Evaluator& ev) {
     r.J_best = std::numeric_limits<double>::infinity();
     r.successful_evaluations = 0;
     for (const Evaluation& e : ev.history())
-      if ((e.purpose == "optimise" || e.purpose == "start") && e.ok) {
+      if ((e.purpose == Purpose::optimise || e.purpose == Purpose::start) && e.ok) {
         ++r.successful_evaluations;
         if (e.J < r.J_best) {
           r.J_best = e.J;
@@ -176,7 +179,7 @@ CalibrationResult run_calibration(Evaluator& ev) {
       r.simulations = ev.simulations();
       return r;
     }
-    if (s.sensitivity == "none") break;
+    if (s.sensitivity == Sensitivity::none) break;
     jac = central_jacobian(batch, r.best, r.fd_step, lo, hi);
     const Evaluation* better = nullptr;
     for (const auto& e : jac_evals)
@@ -199,13 +202,13 @@ CalibrationResult run_calibration(Evaluator& ev) {
     ++r.restarts;
   }
 
-  if (s.sensitivity != "none") {
+  if (s.sensitivity != Sensitivity::none) {
     // 3. noise of every metric over replicate packings at the optimum (seed offsets 0 .. R-1; 0 is cached)
     std::vector<int> seeds;
     for (int k = 0; k < s.replicates; ++k) seeds.push_back(k);
     // (the surrogate measured it already, at its first optimum)
     if (!(r.surrogate && r.noise.n >= 2)) {
-      const auto reps = ev.evaluate_seeds(r.best, seeds, "noise");
+      const auto reps = ev.evaluate_seeds(r.best, seeds, Purpose::noise);
       std::vector<std::vector<double>> rows;
       for (const auto& e : reps)
         if (e.ok) rows.push_back(e.y);
@@ -249,14 +252,14 @@ CalibrationResult run_calibration(Evaluator& ev) {
                              g(best_ratio) + "): its sensitivities are noise-dominated; raise fd_step");
     }
   }
-  if (s.sensitivity == "morris") {
+  if (s.sensitivity == Sensitivity::morris) {
     MorrisOptions mo;
     mo.levels = s.morris_levels;
     mo.trajectories = s.morris_trajectories;
     const auto design = morris_design(static_cast<int>(n), mo);
     std::vector<std::vector<double>> pts;
     for (const auto& u : design) pts.push_back(scale_to_bounds(u, lo, hi));
-    const auto evs = ev.evaluate(pts, "morris");
+    const auto evs = ev.evaluate(pts, Purpose::morris);
     r.morris_outputs.push_back("J");
     for (const Target& t : ev.targets().targets) r.morris_outputs.push_back(t.c.label() + ":" + t.metric);
     for (std::size_t out = 0; out < r.morris_outputs.size(); ++out) {

@@ -177,12 +177,13 @@ int main(int argc, char** argv) {
     if (app.count("--max-seconds")) s.optimizer.max_seconds = max_seconds;
     if (app.count("--xtol")) s.xtol = xtol;
     if (app.count("--initial-step")) s.initial_step = step;
-    if (!sensitivity.empty()) s.sensitivity = sensitivity;
+    if (!sensitivity.empty())
+      s.sensitivity = calib::sensitivity_named(sensitivity, "command line --sensitivity");
     if (app.count("--replicates")) s.replicates = replicates;
     if (app.count("--fd-step")) s.fd_step = fd;
     if (app.count("--restarts")) s.restarts = restarts;
     if (app.count("--morris-trajectories")) s.morris_trajectories = trajectories;
-    if (!packing.empty()) s.packing = packing;
+    if (!packing.empty()) s.packing = calib::packing_named(packing, "command line --packing");
     calib::finish_settings(s);
     if (const std::string why = dem::ringshear::empty_case_file_problem(s.base_file); !why.empty())
       throw common::InputError(s.base_file, 0, "", why);
@@ -228,7 +229,7 @@ int main(int argc, char** argv) {
       std::printf(
           "  optimiser %s, at most %d evaluations, xtol %g of each range, first step %g; sensitivity %s\n",
           fs.optimizer.algorithm.c_str(), fs.optimizer.max_evaluations, fs.xtol, fs.initial_step,
-          fs.sensitivity.c_str());
+          calib::to_string(fs.sensitivity).c_str());
       std::fflush(stdout);
     }
     if (dry) {
@@ -257,10 +258,11 @@ int main(int argc, char** argv) {
           "\nxtol," + std::to_string(fs.xtol) + "\ninitial_step," + std::to_string(fs.initial_step) +
           "\ninitial_points," + std::to_string(fs.surrogate.initial_points) + "\nbatch," +
           std::to_string(fs.surrogate.batch) + "\nei_stop," + std::to_string(fs.surrogate.ei_stop) +
-          "\nsensitivity," + fs.sensitivity + "\nreplicates," + std::to_string(fs.replicates) + "\nfd_step," +
-          std::to_string(fs.fd_step) + "\nrestarts," + std::to_string(fs.restarts) +
-          "\nmorris_trajectories," + std::to_string(fs.morris_trajectories) + "\nmorris_levels," +
-          std::to_string(fs.morris_levels) + "\npacking," + fs.packing + "\n";
+          "\nsensitivity," + calib::to_string(fs.sensitivity) + "\nreplicates," +
+          std::to_string(fs.replicates) + "\nfd_step," + std::to_string(fs.fd_step) + "\nrestarts," +
+          std::to_string(fs.restarts) + "\nmorris_trajectories," + std::to_string(fs.morris_trajectories) +
+          "\nmorris_levels," + std::to_string(fs.morris_levels) + "\npacking," +
+          calib::to_string(fs.packing) + "\n";
       for (const auto& o : fs.set) meta += "set," + csv_cell(o.key + "=" + o.value) + "\n";
       for (const auto& n : ev.notes()) meta += "note," + csv_cell(n) + "\n";
       common::write_file_atomic(fs.out_dir + "/calibration.csv", meta);

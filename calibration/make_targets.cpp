@@ -35,7 +35,8 @@ std::vector<CaseValues> read_cases(const std::string& dir, const std::vector<std
     const std::string id = sum.cell(r, "case_id");
     const auto cfg = dem::ringshear::read_config(dir + "/" + id + "/config.toml");
     const bool rf = cfg.contact.ball_ball.mu_r > 0 && cfg.contact.rolling != dem::RollingModel::none;
-    TargetCase c{cfg.loading.normal_stress * 1e-3, cfg.loading.shear_rate, std::string(rf ? "RF" : "SP")};
+    TargetCase c{cfg.loading.normal_stress * 1e-3, cfg.loading.shear_rate,
+                 rf ? SpecimenKind::RF : SpecimenKind::SP};
     if (!only.empty() && c.label().find(only) == std::string::npos) continue;
     // replicates: the same config but for the seed
     auto no_seed = cfg;
@@ -127,8 +128,8 @@ std::string make_targets(const MakeTargetsOptions& o) {
       char b[256];
       std::snprintf(b, sizeof b, "%s,%s,%s,%s,%.6g,%.3g,",
                     dem::ringshear::toml_number(cv.c.normal_stress_kPa).c_str(),
-                    dem::ringshear::toml_number(cv.c.shear_rate_deg_per_s).c_str(), cv.c.specimen.c_str(),
-                    m.c_str(), v, sigma);
+                    dem::ringshear::toml_number(cv.c.shear_rate_deg_per_s).c_str(),
+                    to_string(cv.c.specimen).c_str(), m.c_str(), v, sigma);
       out += b;
       std::string ids;
       for (const auto& id : cv.ids) ids += (ids.empty() ? "" : " ") + id;

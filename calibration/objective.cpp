@@ -57,7 +57,7 @@ Evaluator::Evaluator(Settings s, TargetSet targets, study::RunOptions run, bool 
     auto tag = [&](const std::string& k, const std::string& v) { o.push_back({k, v, t_.file, line}); };
     tag("loading.normal_stress_kPa", rs::toml_number(cases_[c].normal_stress_kPa));
     tag("loading.shear_rate_deg_per_s", rs::toml_number(cases_[c].shear_rate_deg_per_s));
-    if (cases_[c].specimen == "SP") {
+    if (cases_[c].specimen == SpecimenKind::SP) {
       tag("contact.ball_ball.mu_r", "0.0");
       tag("contact.ball_wall.mu_r", "0.0");
     }
@@ -69,7 +69,7 @@ Evaluator::Evaluator(Settings s, TargetSet targets, study::RunOptions run, bool 
           t_.file, line, e.key,
           "the base config " + s_.base_file + " cannot express case " + cases_[c].label() + ": " + e.reason);
     }
-    if (cases_[c].specimen == "RF") {
+    if (cases_[c].specimen == SpecimenKind::RF) {
       if (ref.contact.rolling == dem::RollingModel::none)
         throw InputError(t_.file, line, "specimen",
                          "RF case, but the base config " + s_.base_file +
@@ -98,7 +98,7 @@ Evaluator::Evaluator(Settings s, TargetSet targets, study::RunOptions run, bool 
     start.push_back(s_.free[k].start);
   }
   auto shared_key = [&](const rs::RingShearConfig& cfg) {
-    return s_.packing == "deposit" ? rs::deposit_key(cfg) : rs::specimen_key(cfg);
+    return s_.packing == Packing::deposit ? rs::deposit_key(cfg) : rs::specimen_key(cfg);
   };
   for (std::size_t c = 0; c < cases_.size(); ++c) {
     for (const auto* p : {&start, &lo, &hi}) {
@@ -113,13 +113,13 @@ Evaluator::Evaluator(Settings s, TargetSet targets, study::RunOptions run, bool 
                              ")");
       }
     }
-    if (s_.packing == "own") continue;
+    if (s_.packing == Packing::own) continue;
     for (std::size_t k = 0; k < s_.free.size(); ++k) {
       std::vector<double> q = start;
       q[k] = q[k] == lo[k] ? hi[k] : lo[k];
       if (shared_key(case_config(c, q, 0)) != shared_key(case_config(c, start, 0))) {
         const std::string n = "free parameter " + s_.free[k].key + " changes the " +
-                              (s_.packing == "deposit" ? "deposited bed" : "prepared specimen") +
+                              (s_.packing == Packing::deposit ? "deposited bed" : "prepared specimen") +
                               ": every value prepares its own (no common random numbers for it)";
         bool have = false;
         for (const auto& x : notes_) have = have || x == n;
@@ -127,17 +127,17 @@ Evaluator::Evaluator(Settings s, TargetSet targets, study::RunOptions run, bool 
       }
     }
   }
-  if (s_.packing == "specimen")
+  if (s_.packing == Packing::specimen)
     notes_.push_back(
         "common random numbers (packing = specimen): every specimen is prepared at the base friction "
         "(preparation.*_mu settings) and sheared at the trial friction, so all parameter sets shear the same "
         "specimens; the friction changes when shear starts, which the specimen feels as a perturbation");
-  if (s_.packing == "deposit")
+  if (s_.packing == Packing::deposit)
     notes_.push_back(
         "common random numbers (packing = deposit): every parameter set starts from the same deposited bed "
         "(made at the base friction, preparation.deposit_*_mu), then lowers the platen, equilibrates and "
         "consolidates it at its own friction, as the paper's protocol does");
-  if (s_.packing == "own")
+  if (s_.packing == Packing::own)
     notes_.push_back(
         "packing = own: every parameter set prepares its own specimen from the cloud (no common "
         "random numbers; the objective carries the packing noise)");
@@ -164,20 +164,20 @@ rs::Overrides Evaluator::case_overrides(std::size_t c, const std::vector<double>
   };
   add("loading.normal_stress_kPa", rs::toml_number(tc.normal_stress_kPa), t_.file);
   add("loading.shear_rate_deg_per_s", rs::toml_number(tc.shear_rate_deg_per_s), t_.file);
-  if (tc.specimen == "SP") {
+  if (tc.specimen == SpecimenKind::SP) {
     add("contact.ball_ball.mu_r", "0.0", t_.file);
     add("contact.ball_wall.mu_r", "0.0", t_.file);
   }
   for (std::size_t k = 0; k < s_.free.size(); ++k) {
     const FreeParam& f = s_.free[k];
-    if (tc.specimen == "SP" && f.is_rolling()) continue;  // ideal spheres keep mu_r = 0
+    if (tc.specimen == SpecimenKind::SP && f.is_rolling()) continue;  // ideal spheres keep mu_r = 0
     add(f.key, rs::toml_number(p[k]), "free parameter " + f.key);
     const std::string pk = preparation_key(f.key);
     if (pk.empty()) continue;
     const std::string base = rs::toml_number(reference_free_[c][k]);
-    if (s_.packing == "specimen") add(pk, base, "common specimen for " + f.key);
+    if (s_.packing == Packing::specimen) add(pk, base, "common specimen for " + f.key);
     // the deposition has no rolling resistance: only mu matters to it
-    if (s_.packing == "deposit" && !f.is_rolling())
+    if (s_.packing == Packing::deposit && !f.is_rolling())
       add("preparation.deposit_" + pk.substr(std::string("preparation.").size()), base,
           "common deposit for " + f.key);
   }
@@ -193,21 +193,21 @@ rs::RingShearConfig Evaluator::case_config(std::size_t c, const std::vector<doub
 }
 
 std::vector<Evaluation> Evaluator::evaluate_seeds(const std::vector<double>& p, const std::vector<int>& seeds,
-                                                  const std::string& purpose) {
+                                                  Purpose purpose) {
   std::vector<std::pair<std::vector<double>, int>> points;
   for (int s : seeds) points.emplace_back(p, s);
   return run_batch(points, purpose);
 }
 
-std::vector<Evaluation> Evaluator::evaluate(const std::vector<std::vector<double>>& ps,
-                                            const std::string& purpose, int seed_offset) {
+std::vector<Evaluation> Evaluator::evaluate(const std::vector<std::vector<double>>& ps, Purpose purpose,
+                                            int seed_offset) {
   std::vector<std::pair<std::vector<double>, int>> points;
   for (const auto& p : ps) points.emplace_back(p, seed_offset);
   return run_batch(points, purpose);
 }
 
 std::vector<Evaluation> Evaluator::run_batch(const std::vector<std::pair<std::vector<double>, int>>& points,
-                                             const std::string& purpose) {
+                                             Purpose purpose) {
   // one study plan for every case of every point: they all run together
   study::Plan plan;
   plan.name = kPlanName;
@@ -255,18 +255,16 @@ std::vector<Evaluation> Evaluator::run_batch(const std::vector<std::pair<std::ve
   std::map<std::string, std::string> failures;
   for (const auto& sc : plan.cases) {
     const std::string d = cases_dir() + "/" + sc.id;
-    std::string status = "missing", reason;
+    rs::CaseStatus st;  // RunStatus::missing without a status.csv
+    st.status = rs::RunStatus::missing;
     std::optional<rs::Metrics> m;
     try {
-      if (const auto st = rs::read_case_status(d)) {
-        status = st->status;
-        reason = st->reason;
-      }
+      if (const auto r = rs::read_case_status(d)) st = *r;
     } catch (const std::exception&) {
     }
-    if (status == "complete") m = rs::read_case_metrics(d);  // throws FileError when unreadable
-    if (status != "complete" || !m) {
-      failures[sc.id] = status + (reason.empty() ? "" : ": " + reason);
+    if (st.complete()) m = rs::read_case_metrics(d);  // throws FileError when unreadable
+    if (!st.complete() || !m) {
+      failures[sc.id] = st.text("status") + (st.reason.empty() ? "" : ": " + st.reason);
       continue;
     }
     metrics[sc.id] = *m;
@@ -298,7 +296,7 @@ std::vector<Evaluation> Evaluator::run_batch(const std::vector<std::pair<std::ve
     left -= ev.simulations;
     history_.push_back(ev);
     if (log) {
-      std::string s = "eval " + std::to_string(ev.index) + " [" + ev.purpose +
+      std::string s = "eval " + std::to_string(ev.index) + " [" + to_string(ev.purpose) +
                       (ev.seed_offset ? " seed+" + std::to_string(ev.seed_offset) : "") + "]";
       for (std::size_t k = 0; k < s_.free.size(); ++k)
         s += " " + s_.free[k].name() + "=" + common::number_text(ev.p[k]);
@@ -322,7 +320,7 @@ void Evaluator::write_csv() const {
   for (const Target& t : t_.targets) o += "," + t.c.label() + ":" + t.metric;
   o += "\n";
   for (const auto& ev : history_) {
-    o += std::to_string(ev.index) + "," + ev.purpose + "," + std::to_string(ev.seed_offset);
+    o += std::to_string(ev.index) + "," + to_string(ev.purpose) + "," + std::to_string(ev.seed_offset);
     for (double x : ev.p) o += "," + rs::toml_number(x);
     char b[96];
     std::snprintf(b, sizeof b, ",%.10g,%s,%d,%d,%.1f", ev.J, ev.ok ? "ok" : "failed", ev.simulations,

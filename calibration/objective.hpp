@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "calibration/purpose.hpp"
 #include "calibration/setup.hpp"
 #include "calibration/targets.hpp"
 #include "dem/ringshear/config.hpp"
@@ -24,8 +25,8 @@
 namespace calib {
 
 struct Evaluation {
-  int index = 0;          // 1-based, in order of request
-  std::string purpose;    // "optimise", "noise", "jacobian", "morris", ...
+  int index = 0;  // 1-based, in order of request
+  Purpose purpose = Purpose::optimise;
   int seed_offset = 0;    // packing: case.seed = base seed + seed_offset
   std::vector<double> p;  // parameter values (physical units of the keys)
   std::vector<double> y;  // per target (NaN where the case failed)
@@ -52,11 +53,11 @@ class Evaluator {
                                               int seed_offset) const;
 
   // Evaluates a batch (all its cases run together). Appends to history() and rewrites evaluations.csv.
-  std::vector<Evaluation> evaluate(const std::vector<std::vector<double>>& ps, const std::string& purpose,
+  std::vector<Evaluation> evaluate(const std::vector<std::vector<double>>& ps, Purpose purpose,
                                    int seed_offset = 0);
   // Same, one set of parameters per seed offset (the replicate packings at one point).
   std::vector<Evaluation> evaluate_seeds(const std::vector<double>& p, const std::vector<int>& seed_offsets,
-                                         const std::string& purpose);
+                                         Purpose purpose);
 
   const Settings& settings() const { return s_; }
   const TargetSet& targets() const { return t_; }
@@ -74,7 +75,7 @@ class Evaluator {
   dem::ringshear::Overrides case_overrides(std::size_t c, const std::vector<double>& p,
                                            int seed_offset) const;
   std::vector<Evaluation> run_batch(const std::vector<std::pair<std::vector<double>, int>>& points,
-                                    const std::string& purpose);
+                                    Purpose purpose);
   void write_csv() const;
   Settings s_;
   TargetSet t_;

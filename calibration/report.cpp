@@ -12,7 +12,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "calibration/purpose.hpp"
 #include "calibration/report_sections.hpp"
+#include "dem/common/enum_names.hpp"
 #include "dem/common/files.hpp"
 #include "dem/common/strings.hpp"
 #include "dem/ringshear/case_record.hpp"
@@ -65,9 +67,8 @@ std::vector<std::string> CalibData::all(const std::string& key) const {
 std::vector<std::size_t> CalibData::optimiser_rows() const {
   std::vector<std::size_t> rows;
   for (std::size_t r = 0; r < evals.rows.size(); ++r) {
-    const std::string& p = evals.cell(r, "purpose");
-    if (p == "start" || p == "optimise" || p == "design" || p == "infill" || p == "confirm")
-      rows.push_back(r);
+    const auto p = common::value_named(kPurposeNames, evals.cell(r, "purpose"));
+    if (p && is_optimiser(*p)) rows.push_back(r);
   }
   return rows;
 }
@@ -199,13 +200,11 @@ std::string section_summary(const CalibData& d) {
   std::set<std::string> cases;
   for (const auto& o : d.outputs) cases.insert(o.substr(0, o.rfind(':')));
   std::string purposes;
-  const std::vector<std::string> order{"start",   "optimise", "design",   "infill",
-                                       "confirm", "noise",    "jacobian", "morris"};
-  for (const auto& p : order)
-    if (by_purpose.count(p))
-      purposes += fmt::format("{}{} {}", purposes.empty() ? "" : ", ", by_purpose[p], p);
+  for (const auto& [p, e] : kPurposeNames)  // in the table's order, then any other purpose a file names
+    if (by_purpose.count(std::string(p)))
+      purposes += fmt::format("{}{} {}", purposes.empty() ? "" : ", ", by_purpose[std::string(p)], p);
   for (const auto& [p, n] : by_purpose)
-    if (std::find(order.begin(), order.end(), p) == order.end()) purposes += fmt::format(", {} {}", n, p);
+    if (!common::value_named(kPurposeNames, p)) purposes += fmt::format(", {} {}", n, p);
 
   std::string o = fmt::format("# Calibration `{}`\n\n{}\n\n", d.name, section_headings()[0]);
   std::string base = code(d.meta.get("base_file"));
@@ -412,14 +411,14 @@ std::string section_provenance(const CalibData& d) {
   for (const char* role : {"start", "best"})
     for (const auto& id : common::split(d.result.get(std::string(role) + "_cases"), ';')) {
       dem::ringshear::CaseStatus st;
-      st.status = "missing";
+      st.status = dem::ringshear::RunStatus::missing;
       try {
         if (const auto r = dem::ringshear::read_case_status((fs::path(d.dir) / "cases" / id).string()))
           st = *r;
       } catch (const std::exception&) {
       }
-      rows += md_row({role, code(id), st.status, code(st.commit), code(st.config_hash), code(st.specimen_key),
-                      study::fmt_num(st.shear_wall_s, 3)});
+      rows += md_row({role, code(id), st.text("status"), code(st.commit), code(st.config_hash),
+                      code(st.specimen_key), study::fmt_num(st.shear_wall_s, 3)});
     }
   if (!rows.empty())
     o += md_header({"point", "case", "status", "commit", "config hash", "specimen key", "shear wall [s]"}) +

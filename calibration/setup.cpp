@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "dem/common/enum_names.hpp"
 #include "dem/common/names.hpp"
 #include "dem/common/toml_input.hpp"
 
@@ -59,6 +60,29 @@ FreeParam parse_free(const std::string& arg, const std::string& origin, int line
   return f;
 }
 
+std::string to_string(Packing p) {
+  return std::string(common::name_of(kPackingNames, p));
+}
+std::string to_string(Sensitivity s) {
+  return std::string(common::name_of(kSensitivityNames, s));
+}
+
+namespace {
+template <class E, std::size_t N>
+E named(const common::NameTable<E, N>& table, const char* key, const std::string& name,
+        const std::string& origin, int line) {
+  if (const auto e = common::value_named(table, name)) return *e;
+  throw InputError(origin, line, key, "'" + name + "' is not one of " + common::name_list(table));
+}
+}  // namespace
+
+Packing packing_named(const std::string& name, const std::string& origin, int line) {
+  return named(kPackingNames, "packing", name, origin, line);
+}
+Sensitivity sensitivity_named(const std::string& name, const std::string& origin, int line) {
+  return named(kSensitivityNames, "sensitivity", name, origin, line);
+}
+
 std::vector<FreeParam> default_free() {
   FreeParam mu, mr;
   mu.key = "contact.ball_ball.mu";
@@ -96,8 +120,10 @@ void read_settings_file(const std::string& path, Settings& s) {
   s.optimizer.ftol_abs = cal->number("ftol_abs", s.optimizer.ftol_abs);
   s.xtol = cal->number("xtol", s.xtol);
   s.initial_step = cal->number("initial_step", s.initial_step);
-  s.packing = cal->string("packing", s.packing);
-  s.sensitivity = cal->string("sensitivity", s.sensitivity);
+  if (cal->has("packing"))
+    s.packing = packing_named(cal->string("packing", ""), path, cal->line_of("packing"));
+  if (cal->has("sensitivity"))
+    s.sensitivity = sensitivity_named(cal->string("sensitivity", ""), path, cal->line_of("sensitivity"));
   s.replicates = static_cast<int>(cal->integer("replicates", s.replicates));
   s.fd_step = cal->number("fd_step", s.fd_step);
   s.restarts = static_cast<int>(cal->integer("restarts", s.restarts));
@@ -191,10 +217,6 @@ void finish_settings(Settings& s) {
   auto need = [&](bool ok, const std::string& key, const std::string& why) {
     if (!ok) throw InputError(s.config_file.empty() ? "command line" : s.config_file, 0, key, why);
   };
-  need(s.packing == "deposit" || s.packing == "specimen" || s.packing == "own", "packing",
-       "'" + s.packing + "' is not one of deposit, specimen, own");
-  need(s.sensitivity == "local" || s.sensitivity == "morris" || s.sensitivity == "none", "sensitivity",
-       "'" + s.sensitivity + "' is not one of local, morris, none");
   need(s.optimizer.max_evaluations >= 1, "max_evaluations", "must be >= 1");
   need(s.optimizer.starts >= 1, "starts", "must be >= 1");
   need(s.optimizer.max_seconds >= 0, "max_seconds", "must be >= 0 (0: no limit)");

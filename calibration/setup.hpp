@@ -24,7 +24,10 @@
 // Command-line values override the file's.
 #pragma once
 
+#include <array>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "calibration/optimizer.hpp"
@@ -32,6 +35,27 @@
 #include "dem/ringshear/config_toml.hpp"
 
 namespace calib {
+
+// What every parameter set shares (common random numbers, see objective.hpp), and the sensitivity
+// analysis at the optimum: closed sets, one name table each (the file's and the command line's words).
+enum class Packing { deposit, specimen, own };
+inline constexpr std::array<std::pair<std::string_view, Packing>, 3> kPackingNames{{
+    {"deposit", Packing::deposit},
+    {"specimen", Packing::specimen},
+    {"own", Packing::own},
+}};
+enum class Sensitivity { local, morris, none };
+inline constexpr std::array<std::pair<std::string_view, Sensitivity>, 3> kSensitivityNames{{
+    {"local", Sensitivity::local},
+    {"morris", Sensitivity::morris},
+    {"none", Sensitivity::none},
+}};
+std::string to_string(Packing p);
+std::string to_string(Sensitivity s);
+// The value named `name`; throws common::InputError(origin, line, key "packing" / "sensitivity",
+// "'<name>' is not one of ...") otherwise.
+Packing packing_named(const std::string& name, const std::string& origin, int line = 0);
+Sensitivity sensitivity_named(const std::string& name, const std::string& origin, int line = 0);
 
 struct FreeParam {
   std::string key;  // full config key, e.g. contact.ball_ball.mu
@@ -65,8 +89,8 @@ struct Settings {
   // when shear starts), "deposit" (only the deposited bed; each set lowers the platen, equilibrates and
   // consolidates at its own friction, as the paper's protocol does, but the objective is then nearly as
   // noisy as with fresh packings) or "own" (nothing shared: each set prepares from the cloud).
-  std::string packing = "specimen";
-  std::string sensitivity = "local";
+  Packing packing = Packing::specimen;
+  Sensitivity sensitivity = Sensitivity::local;
   int replicates = 3;    // packings (seeds) at the optimum for the noise of each metric, >= 2
   double fd_step = 0.1;  // central-difference step, fraction of each range
   int restarts = 2;      // local restarts when a central-difference point beats the optimum

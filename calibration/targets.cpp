@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "dem/common/enum_names.hpp"
 #include "dem/common/toml_input.hpp"
 #include "dem/ringshear/metrics.hpp"
 #include "dem/ringshear/paper_label.hpp"
@@ -35,8 +36,13 @@ double number_cell(const std::string& file, int line, const std::string& column,
 
 }  // namespace
 
+std::string to_string(SpecimenKind k) {
+  return std::string(common::name_of(kSpecimenNames, k));
+}
+
 std::string TargetCase::label() const {
-  return dem::ringshear::paper_label(shear_rate_deg_per_s, normal_stress_kPa, false) + "-" + specimen;
+  return dem::ringshear::paper_label(shear_rate_deg_per_s, normal_stress_kPa, false) + "-" +
+         to_string(specimen);
 }
 
 std::vector<TargetCase> TargetSet::cases() const {
@@ -91,10 +97,11 @@ TargetSet read_targets(const std::string& path) {
       t.c.shear_rate_deg_per_s = number_cell(path, line, "shear_rate_deg_per_s", rate, true);
       if (!(t.c.shear_rate_deg_per_s > 0))
         throw InputError(path, line, "shear_rate_deg_per_s", "must be > 0");
-      if (specimen != "RF" && specimen != "SP")
+      const auto kind = common::value_named(kSpecimenNames, specimen);
+      if (!kind)
         throw InputError(path, line, "specimen",
                          "'" + specimen + "' is not RF (rolling resistance) or SP (ideal spheres, mu_r = 0)");
-      t.c.specimen = specimen;
+      t.c.specimen = *kind;
       t.metric = canonical_metric(metric);
       if (t.metric.empty()) {
         const std::string hint = common::closest_key(metric, target_metric_names());

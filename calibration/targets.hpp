@@ -10,15 +10,27 @@
 // starting with '#' are comments. Every error names the file, the line and the column.
 #pragma once
 
+#include <array>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 namespace calib {
 
+// The specimen of a target case: RF (rolling resistance: mu_r from the base config or the free parameter)
+// or SP (ideal spheres, mu_r = 0); the targets file's words, and the suffix of the case label.
+enum class SpecimenKind { RF, SP };
+inline constexpr std::array<std::pair<std::string_view, SpecimenKind>, 2> kSpecimenNames{{
+    {"RF", SpecimenKind::RF},
+    {"SP", SpecimenKind::SP},
+}};
+std::string to_string(SpecimenKind k);
+
 struct TargetCase {
   double normal_stress_kPa = 0;
   double shear_rate_deg_per_s = 0;
-  std::string specimen;       // "RF" or "SP"
+  SpecimenKind specimen = SpecimenKind::RF;
   std::string label() const;  // paper nomenclature: HR-200-RF (LR/HR by the paper's two rates, else the rate)
   bool operator==(const TargetCase&) const = default;
 };

@@ -78,7 +78,7 @@ StudyOutcome run_study_mpi(const Plan& plan, const RunOptions& opt) {
           co.cache_dir = cache;
           co.case_id = c.id;
           co.hooks = h;
-          ok = rs::run_case(c.config, co).status == "complete" ? 1 : 0;
+          ok = rs::run_case(c.config, co).status == rs::RunStatus::complete ? 1 : 0;
         }
       } catch (const std::exception& e) {
         ok = 0;
@@ -178,7 +178,9 @@ StudyOutcome run_study_mpi(const Plan& plan, const RunOptions& opt) {
     if (msg[0] == kSpecimen) --specimens_running;
     if (msg[0] == kCase) {
       (msg[2] ? out.complete : out.failed) += 1;
-      if (opt.log) opt.log("case " + plan.cases[msg[1]].id + ": " + (msg[2] ? "complete" : "failed"));
+      if (opt.log)
+        opt.log("case " + plan.cases[msg[1]].id + ": " +
+                rs::to_string(msg[2] ? rs::RunStatus::complete : rs::RunStatus::failed));
       write_summary();
     }
     dispatch(st.MPI_SOURCE);

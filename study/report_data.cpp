@@ -124,7 +124,7 @@ void load_case_files(const fs::path& dir, CaseData& c, std::vector<std::string>&
       warn(std::string("config.toml: ") + e.what());
     }
   }
-  if (c.status.empty()) c.status = c.status_rec.status.empty() ? "unknown" : c.status_rec.status;
+  if (c.status.empty()) c.status = c.status_rec.status ? to_string(*c.status_rec.status) : "unknown";
   if (c.reason.empty()) c.reason = c.status_rec.reason;
   if (c.complete() && c.series.empty()) warn("complete but no timeseries.csv");
   fill_factors(c);

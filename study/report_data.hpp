@@ -36,7 +36,7 @@ struct CaseData {
   std::string rolling_model = "rrlinear", stiffness_input;
   bool rf = false;  // rolling resistance active: mu_r > 0 and a rolling model (or "RF" in the id)
 
-  bool complete() const { return status == "complete"; }
+  bool complete() const { return status == to_string(dem::ringshear::RunStatus::complete); }
   std::string rate_label() const;                // "LR" (5.28 deg/s), "HR" (52.8 deg/s), else "R<rate>"
   double metric(const std::string& name) const;  // NaN when absent
   // Summary cell, else status.csv value, else "".

@@ -135,12 +135,13 @@ std::string build_summary(const Plan& plan, const std::string& study_dir) {
     const std::string d = case_dir(study_dir, c);
     const auto rec = rs::read_case_status(d);
     const rs::CaseStatus st = rec ? *rec : rs::CaseStatus{};
-    std::string status = rec && !st.status.empty() ? st.status : "pending";
-    if (status == "complete" && st.config_hash != c.config_hash) status = "stale";
+    rs::RunStatus status = st.status.value_or(rs::RunStatus::pending);
+    if (status == rs::RunStatus::complete && st.config_hash != c.config_hash) status = rs::RunStatus::stale;
     // metrics.csv only (small): its values go into the table; timeseries.csv is verified before a run
-    if (status == "complete" && case_state(d, c.config_hash, nullptr, false) == CaseState::corrupt)
-      status = "corrupt";
-    o += common::csv_cell(c.id) + "," + status + "," + common::csv_cell(st.reason);
+    if (status == rs::RunStatus::complete &&
+        case_state(d, c.config_hash, nullptr, false) == CaseState::corrupt)
+      status = rs::RunStatus::corrupt;
+    o += common::csv_cell(c.id) + "," + rs::to_string(status) + "," + common::csv_cell(st.reason);
     for (const auto& a : plan.axes) {
       std::string v;
       for (const auto& [k, x] : c.axis_values)
@@ -149,7 +150,7 @@ std::string build_summary(const Plan& plan, const std::string& study_dir) {
     }
     std::optional<rs::Metrics> mv;
     std::vector<std::string> absent;  // metrics the file lacks: empty cells, as for a case without metrics
-    if (status == "complete") {
+    if (status == rs::RunStatus::complete) {
       try {
         mv = rs::read_case_metrics(d, &absent);
       } catch (const std::exception&) {
@@ -362,13 +363,13 @@ StudyOutcome run_study(const Plan& plan, const RunOptions& opt) {
       if (!prep_failure.empty()) throw std::runtime_error(prep_failure);
       r = rs::run_case(c.config, co);
     } catch (const std::exception& e) {
-      r.status = "failed";
+      r.status = rs::RunStatus::failed;
       r.reason = e.what();
       try {
         const std::string d = case_dir(out.study_dir, c);
         fs::create_directories(d);
         rs::CaseStatus failed;
-        failed.status = "failed";
+        failed.status = rs::RunStatus::failed;
         failed.reason = r.reason;
         failed.config_hash = c.config_hash;
         rs::write_case_status(d, failed);
@@ -376,10 +377,10 @@ StudyOutcome run_study(const Plan& plan, const RunOptions& opt) {
         r.reason += std::string("; the failure could not be recorded in status.csv either: ") + e2.what();
       }
     }
-    log("case " + tag + ": " + r.status + (r.reason.empty() ? "" : " (" + r.reason + ")"));
+    log("case " + tag + ": " + rs::to_string(r.status) + (r.reason.empty() ? "" : " (" + r.reason + ")"));
     show(i, 1.0);
     std::lock_guard<std::mutex> lock(mu);
-    (r.status == "complete" ? out.complete : out.failed) += 1;
+    (r.status == rs::RunStatus::complete ? out.complete : out.failed) += 1;
     try {
       common::write_file_atomic(out.summary_csv, build_summary(plan, out.study_dir));
     } catch (const std::exception& e) {

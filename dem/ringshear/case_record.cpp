@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "dem/common/csv.hpp"
+#include "dem/common/enum_names.hpp"
 #include "dem/common/files.hpp"
 #include "dem/common/strings.hpp"
 
@@ -15,14 +16,28 @@ std::string case_path(const std::string& dir, const char* file) {
   return dir + "/" + file;
 }
 
+std::string to_string(RunStatus s) {
+  return std::string(common::name_of(kRunStatusNames, s));
+}
+
+namespace {
+template <class F>
+constexpr bool is_status = std::is_same_v<std::decay_t<F>, std::optional<RunStatus>>;
+template <class F>
+constexpr bool is_text = std::is_same_v<std::decay_t<F>, std::string>;
+}  // namespace
+
 std::string CaseStatus::text(const std::string& key) const {
   std::string out;
   visit_fields([&](const char* k, const auto& f) {
     if (key != k) return;
-    if constexpr (std::is_same_v<std::decay_t<decltype(f)>, std::string>)
+    if constexpr (is_status<decltype(f)>) {
+      if (f) out = to_string(*f);
+    } else if constexpr (is_text<decltype(f)>) {
       out = f;
-    else if (!std::isnan(f))
+    } else if (!std::isnan(f)) {
       out = common::number_text(f);
+    }
   });
   return out;
 }
@@ -30,9 +45,11 @@ std::string CaseStatus::text(const std::string& key) const {
 std::string status_csv(const CaseStatus& s) {
   std::string o = "key,value\n";
   s.visit_fields([&](const char* k, const auto& f) {
-    if constexpr (std::is_same_v<std::decay_t<decltype(f)>, std::string>) {
-      // status and reason always (a reason may be empty); the others when set
-      if (f.empty() && std::string(k) != "status" && std::string(k) != "reason") return;
+    if constexpr (is_status<decltype(f)>) {
+      o += std::string(k) + "," + (f ? to_string(*f) : std::string()) + "\n";  // always, as the reason
+    } else if constexpr (is_text<decltype(f)>) {
+      // reason always (a reason may be empty); the others when set
+      if (f.empty() && std::string(k) != "reason") return;
       o += std::string(k) + "," + common::csv_cell(f) + "\n";
     } else {
       if (std::isnan(f)) return;
@@ -47,7 +64,9 @@ CaseStatus parse_status_csv(const std::string& text) {
   const common::KeyValues kv = common::parse_key_values(text);
   s.visit_fields([&](const char* k, auto& f) {
     if (!kv.has(k)) return;
-    if constexpr (std::is_same_v<std::decay_t<decltype(f)>, std::string>)
+    if constexpr (is_status<decltype(f)>)
+      f = common::value_named(kRunStatusNames, kv.get(k));  // unset for an empty or unknown word
+    else if constexpr (is_text<decltype(f)>)
       f = kv.get(k);
     else
       f = kv.number(k);

@@ -10,10 +10,12 @@
 //   <dir>/shear.ckpt              the shear checkpoint while the case runs
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -35,11 +37,28 @@ inline constexpr const char* kShearCheckpoint = "shear.ckpt";
 // dir + "/" + file
 std::string case_path(const std::string& dir, const char* file);
 
+// The state of a case, one name table: what its status.csv says (running while it runs, then complete or
+// failed), what run_case returns (complete, failed, or stopped: cut short as if killed, a testing aid), and
+// what the readers add (pending: not finished; stale: finished for another configuration; corrupt: a result
+// file that fails its checksum; missing: no status.csv).
+enum class RunStatus { running, complete, failed, stopped, pending, stale, corrupt, missing };
+inline constexpr std::array<std::pair<std::string_view, RunStatus>, 8> kRunStatusNames{{
+    {"running", RunStatus::running},
+    {"complete", RunStatus::complete},
+    {"failed", RunStatus::failed},
+    {"stopped", RunStatus::stopped},
+    {"pending", RunStatus::pending},
+    {"stale", RunStatus::stale},
+    {"corrupt", RunStatus::corrupt},
+    {"missing", RunStatus::missing},
+}};
+std::string to_string(RunStatus s);
+
 // status.csv. Numbers are NaN and strings empty when a file does not carry them (a failure recorded
 // before the case ran, or an older build); unknown keys are ignored.
 struct CaseStatus {
   static constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
-  std::string status;  // running, complete, failed
+  std::optional<RunStatus> status;  // running, complete, failed (always written; empty when unset)
   std::string reason;
   std::string case_id, config_hash, specimen_key, deposit_key, commit;
   double threads = kUnset, dt_s = kUnset, particles = kUnset, particles_simulated = kUnset,
@@ -52,9 +71,10 @@ struct CaseStatus {
   // FNV-1a of the result files (complete cases only), verified before a rerun trusts them
   std::string timeseries_fnv1a, metrics_fnv1a;
 
-  bool complete() const { return status == "complete"; }
+  bool complete() const { return status == RunStatus::complete; }
 
-  // Every field once, in file order: v(name, field) with field a std::string& or double&.
+  // Every field once, in file order: v(name, field) with field a std::optional<RunStatus>& (status), a
+  // std::string& or a double&.
   template <class V>
   void visit_fields(V&& v) {
     v("status", status);

@@ -83,7 +83,7 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
 
   const std::string hash = config_hash(cfg);
   common::write_file_atomic(case_path(dir, case_files::kConfig), to_toml(cfg));
-  auto write_status = [&](const std::string& status, const std::string& reason,
+  auto write_status = [&](RunStatus status, const std::string& reason,
                           const std::string& timeseries_fnv1a = "", const std::string& metrics_fnv1a = "") {
     CaseStatus s;
     s.status = status;
@@ -119,7 +119,7 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
   };
   std::error_code ec;
   fs::remove(case_path(dir, case_files::kMetrics), ec);  // a case only looks complete once it is
-  write_status("running", "");
+  write_status(RunStatus::running, "");
 
   const std::string ckpt = case_path(dir, case_files::kShearCheckpoint);
   World w;
@@ -162,10 +162,10 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
           " mm, gamma_max = " + common::number_text(cfg.loading.shear_strain_max));
     }
   } catch (const std::exception& e) {
-    res.status = "failed";
+    res.status = RunStatus::failed;
     res.reason = std::string("preparation: ") + e.what();
     log("FAILED: " + res.reason);
-    write_status("failed", res.reason);
+    write_status(RunStatus::failed, res.reason);
     return res;
   }
   res.dt = w.dt;
@@ -176,7 +176,7 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
   lo.hooks = &hooks;
   const ShearOutcome so = run_shear(w, cell, cfg, st, lo);
   if (so.end == ShearOutcome::End::stopped) {
-    res.status = "stopped";
+    res.status = RunStatus::stopped;
     res.reason = "stop_after_steps";
     return res;
   }
@@ -189,11 +189,11 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
       st.h.steps > 0 ? res.shear_wall_s / (double(st.h.steps) * double(w.particles.size())) * 1e6 : 0.0;
   common::write_file_atomic(case_path(dir, case_files::kProfile), profile_csv(st.profiles));
   if (!fail.empty()) {
-    res.status = "failed";
+    res.status = RunStatus::failed;
     res.reason = fail;
     log("FAILED: " + fail + " (last good state: " + ckpt + ")");
     common::write_file_atomic(case_path(dir, case_files::kPartialTimeseries), series_csv(st.series));
-    write_status("failed", fail);
+    write_status(RunStatus::failed, fail);
     return res;
   }
   res.metrics = compute_metrics(st.series, cfg.output.residual_window);
@@ -201,14 +201,14 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
   common::write_file_atomic(case_path(dir, case_files::kTimeseries), series_text);
   fs::remove(case_path(dir, case_files::kPartialTimeseries), ec);
   fs::remove(ckpt, ec);  // the finished case is its outputs
-  res.status = "complete";
+  res.status = RunStatus::complete;
   // checksums of the results (verified before a rerun trusts them; not part of the configuration)
   auto fnv_hex = [](const std::string& text) {
     char b[17];
     std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(fnv1a(text)));
     return std::string(b);
   };
-  write_status("complete", "", fnv_hex(series_text), fnv_hex(metrics_text));
+  write_status(RunStatus::complete, "", fnv_hex(series_text), fnv_hex(metrics_text));
   common::write_file_atomic(case_path(dir, case_files::kMetrics), metrics_text);
   log("complete: " + std::to_string(st.h.steps) + " shear steps, " + common::number_text(res.shear_wall_s) +
       " s wall, " + common::number_text(res.us_per_particle_step) + " us/particle-step");

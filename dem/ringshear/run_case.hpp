@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "dem/ringshear/case_record.hpp"
 #include "dem/ringshear/config.hpp"
 #include "dem/ringshear/measure.hpp"
 #include "dem/ringshear/metrics.hpp"
@@ -34,7 +35,7 @@ struct CaseOptions {
 };
 
 struct CaseResult {
-  std::string status;  // "complete", "failed", "stopped"
+  RunStatus status = RunStatus::running;  // complete, failed or stopped once run_case returns
   std::string reason;
   std::string case_dir;
   std::vector<Sample> series;

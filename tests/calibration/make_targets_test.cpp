@@ -75,10 +75,10 @@ TEST_CASE("calibrate targets: mean over replicates, sigma from their seed-to-see
   CHECK(text.find("sample sd over the replicates") != std::string::npos);
   const auto t = parse(text);
   REQUIRE(t.size() == 2);
-  CHECK(t[0].c.specimen == "RF");
+  CHECK(t[0].c.specimen == calib::SpecimenKind::RF);
   CHECK(t[0].value == Approx(110.0).epsilon(1e-9));
   CHECK(t[0].sigma == Approx(10.0).epsilon(1e-3));
-  CHECK(t[1].c.specimen == "SP");
+  CHECK(t[1].c.specimen == calib::SpecimenKind::SP);
   CHECK(t[1].value == Approx(82.0).epsilon(1e-9));
   CHECK(t[1].sigma == Approx(std::sqrt(8.0)).epsilon(1e-3));
 

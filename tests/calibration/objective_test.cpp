@@ -31,7 +31,7 @@ calib::Settings settings(const std::string& base, const std::string& packing) {
   calib::Settings s;
   s.targets_file = write_file("targets.csv", kTargets);
   s.base_file = base;
-  s.packing = packing;
+  s.packing = calib::packing_named(packing, "test");
   s.out_dir = (fs::temp_directory_path() / ("ringshear_objective_test_" + std::to_string(::getpid())) / "out")
                   .string();
   calib::finish_settings(s);  // default free parameters: mu, mu_r

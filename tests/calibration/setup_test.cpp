@@ -73,7 +73,6 @@ TEST_CASE("settings are checked before anything runs", "[calibration][setup]") {
   bad([](calib::Settings& t) { t.free = {calib::parse_free("case.seed=1:9")}; }, "case.seed",
       "cannot be a free");
   bad([](calib::Settings& t) { t.optimizer.algorithm = "newton"; }, "algorithm", "is not one of");
-  bad([](calib::Settings& t) { t.packing = "shared"; }, "packing", "is not one of deposit, specimen, own");
   bad([](calib::Settings& t) { t.replicates = 1; }, "replicates", "must be >= 2");
 }
 
@@ -96,7 +95,7 @@ TEST_CASE("a calibration TOML file", "[calibration][setup]") {
   CHECK(s.targets_file == dir + "/t.csv");
   CHECK(s.base_file == dir + "/b.toml");
   CHECK(s.optimizer.max_evaluations == 12);
-  CHECK(s.packing == "specimen");
+  CHECK(s.packing == calib::Packing::specimen);
   REQUIRE(s.set.size() == 1);
   CHECK(s.set[0].key == "loading.shear_strain_max");
   CHECK(s.set[0].value == "0.1");
@@ -115,5 +114,35 @@ TEST_CASE("a calibration TOML file", "[calibration][setup]") {
     INFO(e.what());
     CHECK(e.line == 3);
     CHECK(std::string(e.what()).find("did you mean 'calibration.max_evaluations'") != std::string::npos);
+  }
+}
+
+TEST_CASE("packing and sensitivity: one name table each", "[calibration][setup]") {
+  for (const auto& [name, p] : calib::kPackingNames) {
+    CHECK(calib::to_string(p) == name);
+    CHECK(calib::packing_named(std::string(name), "x") == p);
+  }
+  for (const auto& [name, v] : calib::kSensitivityNames) {
+    CHECK(calib::to_string(v) == name);
+    CHECK(calib::sensitivity_named(std::string(name), "x") == v);
+  }
+  try {
+    (void)calib::packing_named("shared", "command line --packing");
+    FAIL("accepted packing = shared");
+  } catch (const InputError& e) {
+    CHECK(e.key == "packing");
+    CHECK(std::string(e.what()).find("'shared' is not one of deposit, specimen, own") != std::string::npos);
+  }
+  // in a file: the file and the line of the key
+  const std::string path = write_file("cal_bad_sensitivity.toml",
+                                      "[calibration]\ntargets = \"t.csv\"\nsensitivity = \"global\"\n");
+  calib::Settings s;
+  try {
+    calib::read_settings_file(path, s);
+    FAIL("accepted sensitivity = global");
+  } catch (const InputError& e) {
+    CHECK(e.key == "sensitivity");
+    CHECK(e.line == 3);
+    CHECK(std::string(e.what()).find("'global' is not one of local, morris, none") != std::string::npos);
   }
 }

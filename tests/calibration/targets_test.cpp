@@ -33,7 +33,7 @@ TEST_CASE("a targets file reads back row by row", "[calibration][targets]") {
   const auto& a = set.targets[0];
   CHECK(a.c.normal_stress_kPa == 200.0);
   CHECK(a.c.shear_rate_deg_per_s == 52.8);
-  CHECK(a.c.specimen == "RF");
+  CHECK(a.c.specimen == calib::SpecimenKind::RF);
   CHECK(a.metric == "peak_q_kPa");
   CHECK(a.value == 95.1);
   CHECK(a.sigma == 4.8);

@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -15,7 +16,7 @@ using dem::ringshear::CaseStatus;
 
 TEST_CASE("case status: the file's text, field by field", "[ringshear][case_record]") {
   CaseStatus s;
-  s.status = "complete";
+  s.status = dem::ringshear::RunStatus::complete;
   s.case_id = "HR-200-s1";
   s.config_hash = "bc2a9567159f5e31";
   s.threads = 2;
@@ -33,26 +34,41 @@ TEST_CASE("case status: every field survives a round trip", "[ringshear][case_re
   int k = 0;
   s.visit_fields([&](const char* name, auto& f) {
     ++k;
-    if constexpr (std::is_same_v<std::decay_t<decltype(f)>, std::string>)
+    if constexpr (std::is_same_v<std::decay_t<decltype(f)>, std::optional<dem::ringshear::RunStatus>>)
+      f = dem::ringshear::RunStatus::failed;
+    else if constexpr (std::is_same_v<std::decay_t<decltype(f)>, std::string>)
       f = std::string(name) + "-value";
     else
       f = 0.1 * k + 1e-7;  // not representable in %.6g: the file keeps 10 significant digits
   });
   CHECK(k == 29);
   const CaseStatus r = dem::ringshear::parse_status_csv(dem::ringshear::status_csv(s));
+  CHECK(r.status == dem::ringshear::RunStatus::failed);
   s.visit_fields([&](const char* name, const auto& f) {
     INFO(name);
-    if constexpr (std::is_same_v<std::decay_t<decltype(f)>, std::string>)
+    if constexpr (std::is_same_v<std::decay_t<decltype(f)>, std::optional<dem::ringshear::RunStatus>>)
+      CHECK(r.text(name) == "failed");
+    else if constexpr (std::is_same_v<std::decay_t<decltype(f)>, std::string>)
       CHECK(r.text(name) == f);
     else
       CHECK(std::stod(r.text(name)) == Approx(f).epsilon(1e-9));
   });
+  // every status by its one name; an unset one is written empty and read back unset, an unknown word unset
+  for (const auto& [name, v] : dem::ringshear::kRunStatusNames) {
+    CaseStatus x;
+    x.status = v;
+    CHECK(dem::ringshear::to_string(v) == name);
+    CHECK(dem::ringshear::parse_status_csv(dem::ringshear::status_csv(x)).status == v);
+  }
+  CHECK(dem::ringshear::status_csv(CaseStatus{}) == "key,value\nstatus,\nreason,\n");
+  CHECK_FALSE(dem::ringshear::parse_status_csv("key,value\nstatus,\n").status);
+  CHECK_FALSE(dem::ringshear::parse_status_csv("key,value\nstatus,finished\n").status);
 }
 
 TEST_CASE("case status: reasons with commas and quotes, older files, unknown keys",
           "[ringshear][case_record]") {
   CaseStatus s;
-  s.status = "failed";
+  s.status = dem::ringshear::RunStatus::failed;
   s.reason = "preparation: servo, then \"non-finite\" state";
   const std::string text = dem::ringshear::status_csv(s);
   CHECK(text.find("reason,\"preparation: servo, then \"\"non-finite\"\" state\"\n") != std::string::npos);
@@ -61,7 +77,7 @@ TEST_CASE("case status: reasons with commas and quotes, older files, unknown key
   // checksums, a number missing
   const CaseStatus old = dem::ringshear::parse_status_csv(
       "key,value\nstatus,failed\nreason,shear: overlap 0.6 R, ball 12\nfuture_key,7\nprep_wall_s,12.5\n");
-  CHECK(old.status == "failed");
+  CHECK(old.status == dem::ringshear::RunStatus::failed);
   CHECK(old.reason == "shear: overlap 0.6 R, ball 12");
   CHECK(old.prep_wall_s == 12.5);
   CHECK(std::isnan(old.shear_wall_s));

@@ -34,7 +34,7 @@ TEST_CASE("sector ring shear: smoke case in a 120 degree sector, measurements an
   opt.out_root = (root / "a").string();
   opt.cache_dir = (root / "specimens").string();
   const CaseResult a = run_case(cfg, opt);
-  REQUIRE(a.status == "complete");
+  REQUIRE(a.status == RunStatus::complete);
   CHECK(a.particles_in_cell == 333);  // none lost through the faces
   const auto series = read_series_csv(a.case_dir + "/timeseries.csv");
   REQUIRE(series.size() >= 45);
@@ -58,10 +58,10 @@ TEST_CASE("sector ring shear: smoke case in a 120 degree sector, measurements an
   CaseOptions ob = opt;
   ob.out_root = (root / "b").string();
   ob.stop_after_steps = 9000;
-  REQUIRE(run_case(cfg, ob).status == "stopped");
+  REQUIRE(run_case(cfg, ob).status == RunStatus::stopped);
   ob.stop_after_steps = -1;
   const CaseResult b = run_case(cfg, ob);
-  REQUIRE(b.status == "complete");
+  REQUIRE(b.status == RunStatus::complete);
   CHECK(b.resumed);
   CHECK(slurp(b.case_dir + "/timeseries.csv") == slurp(a.case_dir + "/timeseries.csv"));
   fs::remove_all(root);

@@ -45,7 +45,7 @@ TEST_CASE("smoke ring shear: outputs, servo band, torque and stress consistency,
   opt.out_root = (root / "a").string();
   opt.cache_dir = (root / "specimens").string();
   const CaseResult a = run_case(cfg, opt);
-  REQUIRE(a.status == "complete");
+  REQUIRE(a.status == RunStatus::complete);
 
   // every output is there; the time series has the required columns
   for (const char* f :
@@ -124,13 +124,13 @@ TEST_CASE("smoke ring shear: outputs, servo band, torque and stress consistency,
   ob.out_root = (root / "b").string();
   ob.stop_after_steps = 20000;
   const CaseResult b1 = run_case(cfg, ob);
-  REQUIRE(b1.status == "stopped");
+  REQUIRE(b1.status == RunStatus::stopped);
   CHECK(fs::exists(fs::path(b1.case_dir) / "shear.ckpt"));
   CHECK_FALSE(fs::exists(fs::path(b1.case_dir) / "metrics.csv"));
   CHECK(slurp(b1.case_dir + "/status.csv").find("status,running") != std::string::npos);
   ob.stop_after_steps = -1;
   const CaseResult b2 = run_case(cfg, ob);
-  REQUIRE(b2.status == "complete");
+  REQUIRE(b2.status == RunStatus::complete);
   CHECK(b2.resumed);
   CHECK(slurp(b2.case_dir + "/timeseries.csv") == slurp(a.case_dir + "/timeseries.csv"));
   CHECK(slurp(b2.case_dir + "/metrics.csv") == slurp(a.case_dir + "/metrics.csv"));

@@ -72,9 +72,10 @@ TEST_CASE("ring-shear pipeline on 1100 balls: 1 and 2 threads give identical out
   fs::remove_all(root);
   const CaseResult one = run_on(1, cfg, root / "t1");
   const CaseResult two = run_on(2, cfg, root / "t2");
-  INFO("1 thread: " << one.status << " " << one.reason << "; 2 threads: " << two.status << " " << two.reason);
-  REQUIRE(one.status == "complete");
-  REQUIRE(two.status == "complete");
+  INFO("1 thread: " << to_string(one.status) << " " << one.reason << "; 2 threads: " << to_string(two.status)
+                    << " " << two.reason);
+  REQUIRE(one.status == RunStatus::complete);
+  REQUIRE(two.status == RunStatus::complete);
 
   // non-trivial: every ball in the cell, a consolidated specimen under the servo, a sheared one
   CHECK(one.particles_in_cell == 1100);
