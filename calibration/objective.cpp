@@ -8,6 +8,7 @@
 #include <optional>
 #include <set>
 
+#include "calibration/evaluations.hpp"
 #include "dem/common/files.hpp"
 #include "dem/common/strings.hpp"
 #include "dem/common/toml_input.hpp"
@@ -314,23 +315,25 @@ std::vector<Evaluation> Evaluator::run_batch(const std::vector<std::pair<std::ve
 
 void Evaluator::write_csv() const {
   if (!write_files) return;
-  std::string o = "eval,purpose,seed_offset";
-  for (const auto& f : s_.free) o += "," + f.key;
-  o += ",J,status,simulations,cached,wall_s";
-  for (const Target& t : t_.targets) o += "," + t.c.label() + ":" + t.metric;
-  o += "\n";
+  EvaluationsTable t;
+  for (const auto& f : s_.free) t.free_keys.push_back(f.key);
+  for (const Target& x : t_.targets) t.outputs.push_back(x.c.label() + ":" + x.metric);
   for (const auto& ev : history_) {
-    o += std::to_string(ev.index) + "," + to_string(ev.purpose) + "," + std::to_string(ev.seed_offset);
-    for (double x : ev.p) o += "," + rs::toml_number(x);
-    char b[96];
-    std::snprintf(b, sizeof b, ",%.10g,%s,%d,%d,%.1f", ev.J, ev.ok ? "ok" : "failed", ev.simulations,
-                  ev.cached, ev.wall_s);
-    o += b;
-    for (double y : ev.y) o += "," + (std::isfinite(y) ? common::number_text(y) : std::string());
-    o += "\n";
+    EvaluationRow r;
+    r.index = ev.index;
+    r.purpose = to_string(ev.purpose);
+    r.seed_offset = ev.seed_offset;
+    r.p = ev.p;
+    r.J = ev.J;
+    r.status = ev.ok ? "ok" : "failed";
+    r.simulations = ev.simulations;
+    r.cached = ev.cached;
+    r.wall_s = ev.wall_s;
+    r.y = ev.y;
+    t.rows.push_back(std::move(r));
   }
   fs::create_directories(run_.out_root);
-  common::write_file_atomic(run_.out_root + "/evaluations.csv", o);
+  common::write_file_atomic(run_.out_root + "/evaluations.csv", evaluations_csv(t));
 }
 
 }  // namespace calib

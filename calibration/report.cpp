@@ -67,7 +67,7 @@ std::vector<std::string> CalibData::all(const std::string& key) const {
 std::vector<std::size_t> CalibData::optimiser_rows() const {
   std::vector<std::size_t> rows;
   for (std::size_t r = 0; r < evals.rows.size(); ++r) {
-    const auto p = common::value_named(kPurposeNames, evals.cell(r, "purpose"));
+    const auto p = common::value_named(kPurposeNames, evals.rows[r].purpose);
     if (p && is_optimiser(*p)) rows.push_back(r);
   }
   return rows;
@@ -102,18 +102,15 @@ CalibData load_calibration(const std::string& dir, std::vector<std::string>& war
   CalibData d;
   d.dir = dir;
   d.meta = common::read_key_values(required(dir, "calibration.csv"));
-  d.evals = common::read_csv(required(dir, "evaluations.csv"));
+  const std::string evals_path = required(dir, "evaluations.csv");
+  const auto evals = parse_evaluations_csv(common::read_text(evals_path));
   d.result = common::read_key_values(required(dir, "result.csv"));
   d.name = d.meta.get("name", fs::path(dir).filename().string());
 
-  const auto& h = d.evals.header;
-  const int so = d.evals.column("seed_offset"), jc = d.evals.column("J"), wc = d.evals.column("wall_s");
-  if (so < 0 || jc < 0 || jc < so)
+  if (!evals)
     throw std::runtime_error("calibration report: " + (fs::path(dir) / "evaluations.csv").string() +
                              " has no eval,purpose,seed_offset,...,J header");
-  for (int k = so + 1; k < jc; ++k) d.free_keys.push_back(h[static_cast<std::size_t>(k)]);
-  if (wc >= 0)
-    for (std::size_t k = static_cast<std::size_t>(wc) + 1; k < h.size(); ++k) d.outputs.push_back(h[k]);
+  d.evals = *evals;
 
   common::CsvTable p;
   d.have_params = optional_table(dir, "parameters.csv", p, warnings) && p.has("key");
@@ -124,7 +121,7 @@ CalibData load_calibration(const std::string& dir, std::vector<std::string>& war
                           p.number(r, "std_error")});
   } else {
     const double nan = std::nan("");
-    for (const auto& k : d.free_keys) d.params.push_back({k, k, nan, nan, nan, nan, nan});
+    for (const auto& k : d.evals.free_keys) d.params.push_back({k, k, nan, nan, nan, nan, nan});
   }
   if (fs::is_directory(fs::path(dir) / "cases")) {
     std::set<std::string> specimens;
@@ -196,9 +193,9 @@ std::string param_list(const CalibData& d) {
 std::string section_summary(const CalibData& d) {
   const auto& r = d.result;
   std::map<std::string, int> by_purpose;
-  for (std::size_t k = 0; k < d.evals.rows.size(); ++k) ++by_purpose[d.evals.cell(k, "purpose")];
+  for (std::size_t k = 0; k < d.evals.rows.size(); ++k) ++by_purpose[d.evals.rows[k].purpose];
   std::set<std::string> cases;
-  for (const auto& o : d.outputs) cases.insert(o.substr(0, o.rfind(':')));
+  for (const auto& o : d.evals.outputs) cases.insert(o.substr(0, o.rfind(':')));
   std::string purposes;
   for (const auto& [p, e] : kPurposeNames)  // in the table's order, then any other purpose a file names
     if (by_purpose.count(std::string(p)))
@@ -233,8 +230,8 @@ std::string section_summary(const CalibData& d) {
       "included). J went from {} at the start to {} at evaluation {} "
       "(termination: `{}`, {} optimiser "
       "evaluations, {} restart(s) from a better central-difference point){}. Sensitivity analysis: `{}`.\n\n",
-      d.params.size(), d.params.size() == 1 ? "" : "s", param_list(d), d.outputs.size(),
-      d.outputs.size() == 1 ? "" : "s", cases.size(), cases.size() == 1 ? "" : "s",
+      d.params.size(), d.params.size() == 1 ? "" : "s", param_list(d), d.evals.outputs.size(),
+      d.evals.outputs.size() == 1 ? "" : "s", cases.size(), cases.size() == 1 ? "" : "s",
       code(d.meta.get("targets_file")), base, d.meta.get("algorithm", "?"),
       d.meta.get("max_evaluations", "?"), d.meta.get("starts", "?"), d.meta.get("starts") == "1" ? "" : "s",
       d.evals.rows.size(), purposes.empty() ? "none" : purposes, r.get("simulations", "?"),

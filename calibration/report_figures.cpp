@@ -11,6 +11,7 @@
 #include <limits>
 #include <map>
 
+#include "calibration/purpose.hpp"
 #include "calibration/report_sections.hpp"
 #include "dem/common/files.hpp"
 #include "dem/common/gnuplot.hpp"
@@ -81,8 +82,8 @@ std::string bar_script(const BarChart& b, const std::string& svg_path) {
 namespace {
 
 bool ok_J(const CalibData& d, std::size_t r) {
-  const double J = d.evals.number(r, "J");
-  const std::string& st = d.evals.cell(r, "status");
+  const double J = d.evals.rows[r].J;
+  const std::string& st = d.evals.rows[r].status;
   return (st.empty() || st == "ok") && std::isfinite(J) && J < 0.5 * kFailedJ;
 }
 
@@ -104,7 +105,7 @@ std::string section_objective(const Context& c) {
   std::string o = section_headings()[1] + "\n\n";
   const auto rows = d.optimiser_rows();
   bool has_start = false;
-  for (std::size_t r : rows) has_start = has_start || d.evals.cell(r, "purpose") == "start";
+  for (std::size_t r : rows) has_start = has_start || d.evals.rows[r].purpose == to_string(Purpose::start);
   o += std::string(
            "The optimiser's objective history: J of every evaluation the optimiser asked for (purpose "
            "`start` and `optimise` in evaluations.csv) and the best J so far. ") +
@@ -123,7 +124,7 @@ std::string section_objective(const Context& c) {
       ++failed;
       continue;
     }
-    const double x = d.evals.number(r, "eval"), y = d.evals.number(r, "J");
+    const double x = d.evals.rows[r].index, y = d.evals.rows[r].J;
     J.x.push_back(x);
     J.y.push_back(y);
     best.x.push_back(x);
@@ -171,8 +172,8 @@ std::string section_objective(const Context& c) {
     for (std::size_t k = 0; k < d.params.size(); ++k) {
       Curve cv{d.params[k].name, {}, {}, study::palette(k), 1, 2.0};
       for (std::size_t r : rows) {
-        cv.x.push_back(d.evals.number(r, "eval"));
-        cv.y.push_back((d.evals.number(r, d.params[k].key) - d.params[k].lo) /
+        cv.x.push_back(d.evals.rows[r].index);
+        cv.y.push_back((d.evals.value(r, d.params[k].key) - d.params[k].lo) /
                        (d.params[k].hi - d.params[k].lo));
       }
       p.curves.push_back(cv);
@@ -194,18 +195,17 @@ std::string section_objective(const Context& c) {
   std::vector<std::string> order;
   std::map<std::string, Tally> t;
   for (std::size_t r = 0; r < d.evals.rows.size(); ++r) {
-    const std::string& p = d.evals.cell(r, "purpose");
-    if (!t.count(p)) order.push_back(p);
-    Tally& x = t[p];
+    const EvaluationRow& e = d.evals.rows[r];
+    if (!t.count(e.purpose)) order.push_back(e.purpose);
+    Tally& x = t[e.purpose];
     ++x.n;
-    x.failed += d.evals.cell(r, "status") == "failed";
-    auto add = [&](const char* col, double& acc) {
-      const double v = d.evals.number(r, col);
+    x.failed += e.status == "failed";
+    auto add = [&](double v, double& acc) {
       if (std::isfinite(v)) acc += v;
     };
-    add("simulations", x.sims);
-    add("cached", x.cached);
-    add("wall_s", x.wall);
+    add(e.simulations, x.sims);
+    add(e.cached, x.cached);
+    add(e.wall_s, x.wall);
   }
   o += md_header({"purpose", "evaluations", "failed", "simulations run", "cases cached", "wall [s]"});
   for (const auto& p : order)
@@ -222,14 +222,15 @@ std::string section_objective(const Context& c) {
     o += "Optimiser history (evaluations.csv):\n\n" + md_header(head);
     double so_far = std::numeric_limits<double>::infinity();
     for (std::size_t r : rows) {
-      std::vector<std::string> row{d.evals.cell(r, "eval"), d.evals.cell(r, "purpose")};
-      for (const auto& p : d.params) row.push_back(num(d.evals.number(r, p.key)));
-      const double Jv = d.evals.number(r, "J");
+      const EvaluationRow& e = d.evals.rows[r];
+      std::vector<std::string> row{std::to_string(e.index), e.purpose};
+      for (const auto& p : d.params) row.push_back(num(d.evals.value(r, p.key)));
+      const double Jv = e.J;
       if (ok_J(d, r)) so_far = std::min(so_far, Jv);
       row.push_back(ok_J(d, r) ? num(Jv) : "failed");
       row.push_back(std::isfinite(so_far) ? num(so_far) : "—");
-      row.push_back(d.evals.cell(r, "status"));
-      if (d.evals.cell(r, "eval") == d.result.get("best_eval")) row[0] = "**" + row[0] + "** (best)";
+      row.push_back(e.status);
+      if (std::to_string(e.index) == d.result.get("best_eval")) row[0] = "**" + row[0] + "** (best)";
       o += md_row(row);
     }
     o += "\n";
@@ -309,7 +310,7 @@ std::vector<CasePoint> case_points(const CalibData& d) {
     out.push_back({label, "", ""});
     return out.back();
   };
-  for (const auto& o : d.outputs) find(o.substr(0, o.rfind(':')));
+  for (const auto& o : d.evals.outputs) find(o.substr(0, o.rfind(':')));
   for (const auto& id : common::split(d.result.get("start_cases"), ';')) find(case_label(id)).start_id = id;
   for (const auto& id : common::split(d.result.get("best_cases"), ';')) find(case_label(id)).best_id = id;
   return out;

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "calibration/evaluations.hpp"
 #include "dem/common/csv.hpp"
 #include "study/plots.hpp"
 
@@ -23,12 +24,10 @@ struct Param {
 // A calibration directory (see calibrate.hpp and objective.hpp for the writers).
 struct CalibData {
   std::string dir, name;
-  common::KeyValues meta;              // calibration.csv (repeated keys `set` and `note`)
-  common::KeyValues result;            // result.csv
-  common::CsvTable evals;              // evaluations.csv
-  std::vector<std::string> free_keys;  // evaluations.csv columns between seed_offset and J
-  std::vector<std::string> outputs;    // evaluations.csv columns after wall_s: "LABEL:metric"
-  std::vector<Param> params;           // parameters.csv, else the free keys without bounds
+  common::KeyValues meta;     // calibration.csv (repeated keys `set` and `note`)
+  common::KeyValues result;   // result.csv
+  EvaluationsTable evals;     // evaluations.csv (its free keys and its outputs "LABEL:metric")
+  std::vector<Param> params;  // parameters.csv, else the free keys without bounds
   bool have_params = false;
   common::CsvTable fit, sens, corr, morris;  // empty when the file is absent
   bool have_fit = false, have_sens = false, have_corr = false, have_morris = false;

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -348,4 +349,47 @@ TEST_CASE("calibration report: a failing gnuplot becomes a warning per figure", 
   if (fs::exists(root / "reports" / "calibration-synth"))  // no temporary files left by a failed gnuplot
     CHECK(fs::is_empty(root / "reports" / "calibration-synth"));
   fs::remove_all(root);
+}
+
+TEST_CASE("evaluations.csv: one module writes and reads it", "[report]") {
+  calib::EvaluationsTable t;
+  t.free_keys = {"contact.ball_ball.mu", "contact.ball_ball.mu_r"};
+  t.outputs = {"HR-200-RF:peak_q_kPa", "HR-200-SP:residual_q_kPa"};
+  calib::EvaluationRow a;
+  a.index = 1;
+  a.purpose = "start";
+  a.p = {0.3, 0.1};
+  a.J = 20.0 / 3.0;
+  a.status = "ok";
+  a.simulations = 2;
+  a.cached = 0;
+  a.wall_s = 5.04;
+  a.y = {45.25, 1.0 / 3.0};
+  calib::EvaluationRow b = a;
+  b.index = 2;
+  b.purpose = "noise";
+  b.seed_offset = 1;
+  b.J = 1e12;
+  b.status = "failed";
+  b.y = {std::nan(""), 26.0};
+  t.rows = {a, b};
+  const std::string text = calib::evaluations_csv(t);
+  CHECK(text ==
+        "eval,purpose,seed_offset,contact.ball_ball.mu,contact.ball_ball.mu_r,J,status,simulations,cached,"
+        "wall_s,"
+        "HR-200-RF:peak_q_kPa,HR-200-SP:residual_q_kPa\n"
+        "1,start,0,0.3,0.1,6.666666667,ok,2,0,5.0,45.25,0.3333333333\n"
+        "2,noise,1,0.3,0.1,1e+12,failed,2,0,5.0,,26\n");
+  const auto back = calib::parse_evaluations_csv(text);
+  REQUIRE(back);
+  CHECK(back->free_keys == t.free_keys);
+  CHECK(back->outputs == t.outputs);
+  REQUIRE(back->rows.size() == 2);
+  CHECK(back->rows[1].purpose == "noise");
+  CHECK(back->rows[1].seed_offset == 1);
+  CHECK(std::isnan(back->rows[1].y[0]));
+  CHECK(back->value(0, "contact.ball_ball.mu_r") == 0.1);  // toml_number: exact
+  CHECK(std::isnan(back->value(0, "contact.ball_wall.mu")));
+  CHECK(calib::evaluations_csv(*back) == text);
+  CHECK_FALSE(calib::parse_evaluations_csv("eval,purpose,J\n1,start,3\n"));
 }
