@@ -54,14 +54,6 @@ CaseData case_from_summary(const CsvTable& t, std::size_t row, const std::vector
   return c;
 }
 
-void read_metrics_file(const std::string& path, CaseData& c) {
-  const CsvTable m = read_csv(path);
-  for (const auto& name : m.header) {
-    const double x = m.number(0, name);
-    if (std::isfinite(x)) c.metrics[name] = x;
-  }
-}
-
 void read_config(const std::string& path, CaseData& c) {
   const toml::table t = toml::parse_file(path);
   auto num = [&](const char* key) { return t.at_path(key).value<double>().value_or(kNaN); };
@@ -110,8 +102,11 @@ void load_case_files(const fs::path& dir, CaseData& c, std::vector<std::string>&
   }
   try {
     if (const auto st = dem::ringshear::read_case_status(dir.string())) c.status_rec = *st;
-    if (c.metrics.empty() && fs::exists(dir / "metrics.csv"))
-      read_metrics_file((dir / "metrics.csv").string(), c);
+    if (c.metrics.empty())
+      if (const auto m = dem::ringshear::read_case_metrics(dir.string()))
+        m->visit_fields([&](const char* name, const double& x, const char*) {
+          if (std::isfinite(x)) c.metrics[name] = x;
+        });
     if (fs::exists(dir / "timeseries.csv")) c.series = read_csv((dir / "timeseries.csv").string());
     if (fs::exists(dir / "profile.csv")) c.profile = read_csv((dir / "profile.csv").string());
   } catch (const std::exception& e) {
