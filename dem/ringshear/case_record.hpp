@@ -19,6 +19,7 @@
 #include <utility>
 #include <vector>
 
+#include "dem/common/visit.hpp"
 #include "dem/ringshear/metrics.hpp"
 
 namespace dem::ringshear {
@@ -109,7 +110,7 @@ struct CaseStatus {
   }
   template <class V>
   void visit_fields(V&& v) const {
-    const_cast<CaseStatus*>(this)->visit_fields([&](const char* k, auto& f) { v(k, std::as_const(f)); });
+    common::visit_fields_const(*this, v);
   }
 
   // A field as it appears in the file ("" when unset or unknown): the generic access of the reports'

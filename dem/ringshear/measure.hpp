@@ -28,6 +28,7 @@
 #include <utility>
 #include <vector>
 
+#include "dem/common/visit.hpp"
 #include "dem/ringshear/cell.hpp"
 #include "dem/ringshear/config.hpp"
 
@@ -72,8 +73,7 @@ struct Sample {
   }
   template <class V>
   void visit_fields(V&& v) const {
-    const_cast<Sample*>(this)->visit_fields(
-        [&](const char* k, double& f, const char* unit) { v(k, std::as_const(f), unit); });
+    common::visit_fields_const(*this, v);
   }
 };
 // Column names, in the order of visit_fields.

@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "dem/common/visit.hpp"
 #include "dem/ringshear/measure.hpp"
 
 namespace dem::ringshear {
@@ -58,8 +59,7 @@ struct Metrics {
   }
   template <class V>
   void visit_fields(V&& v) const {
-    const_cast<Metrics*>(this)->visit_fields(
-        [&](const char* k, double& f, const char* unit) { v(k, std::as_const(f), unit); });
+    common::visit_fields_const(*this, v);
   }
 
   double get(const std::string& name) const;  // throws std::out_of_range for an unknown name

@@ -5,12 +5,12 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
-#include <fstream>
 #include <optional>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "dem/common/files.hpp"
 
 using dem::ringshear::CaseStatus;
 
@@ -89,12 +89,6 @@ TEST_CASE("case status: reasons with commas and quotes, older files, unknown key
 
 // ---------------------------------------------------------------- metrics.csv and timeseries.csv
 namespace {
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 const std::string kCommittedCase = std::string(RINGSHEAR_SOURCE_DIR) + "/reports/rate_sweep/data/HR-200";
 }  // namespace
 
@@ -151,7 +145,7 @@ TEST_CASE("metrics: one schema for the names, the file and get()", "[ringshear][
   CHECK(std::isnan(old.residual_q_kPa));
   CHECK(absent.size() == names.size() - 2);
   // a committed case: read and written again, byte for byte
-  const std::string committed = slurp(kCommittedCase + "/metrics.csv");
+  const std::string committed = common::read_text(kCommittedCase + "/metrics.csv");
   REQUIRE(!committed.empty());
   CHECK(metrics_csv(parse_metrics_csv(committed)) == committed);
   const auto read = read_case_metrics(kCommittedCase);
@@ -167,7 +161,7 @@ TEST_CASE("time series: one schema for the columns, the writer and the reader", 
   CHECK(sample_columns().back() == "q_bb_kPa");
   // a committed case's timeseries.csv: read and written again, byte for byte
   const std::string path = kCommittedCase + "/timeseries.csv";
-  const std::string committed = slurp(path);
+  const std::string committed = common::read_text(path);
   const auto series = read_series_csv(path);
   REQUIRE(series.size() > 100);
   CHECK(series_csv(series) == committed);
