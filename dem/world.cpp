@@ -115,7 +115,9 @@ bool needs_rebuild(const World& w) {
     return true;
   double max_d2 = 0.0;
   const auto& x = w.particles.x;
-#pragma omp parallel for schedule(static) reduction(max : max_d2) if (n >= kParallelMin)
+#pragma omp parallel for schedule(static) reduction(max                              \
+                                                    : max_d2) if (n >= kParallelMin) \
+    num_threads(w.threads.team())
   for (Index i = 0; i < n; ++i) max_d2 = std::max(max_d2, (x[i] - nb.x_ref[i]).squaredNorm());
   const double dp = std::sqrt(max_d2);
   if (!(2.0 * dp <= nb.skin)) return true;  // also catches NaN
@@ -357,7 +359,7 @@ void build_pair_list(World& w, const CellGrid& g) {
         }
   };
   nb.row_start.assign(n + 1, 0);
-#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
+#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin) num_threads(w.threads.team())
   for (Index i = 0; i < n; ++i) {
     Index c = 0;
     for_each_neighbour(i, [&](Index, std::int8_t) { ++c; });
@@ -367,7 +369,7 @@ void build_pair_list(World& w, const CellGrid& g) {
   nb.pair_j.resize(nb.row_start[n]);
   nb.pair_image.assign(nb.row_start[n], 0);
   const bool periodic = w.periodic.enabled;
-#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
+#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin) num_threads(w.threads.team())
   for (Index i = 0; i < n; ++i) {
     Index p = nb.row_start[i];
     if (!periodic) {
@@ -422,7 +424,7 @@ void build_wall_candidates(World& w, const CellGrid& g, const ImageRotations& R)
     }
   };
   nb.wall_start.assign(n + 1, 0);
-#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
+#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin) num_threads(w.threads.team())
   for (Index i = 0; i < n; ++i) {
     Index c = 0;
     for_each_wall(i, [&](Index, std::int8_t) { ++c; });
@@ -431,7 +433,7 @@ void build_wall_candidates(World& w, const CellGrid& g, const ImageRotations& R)
   for (Index i = 0; i < n; ++i) nb.wall_start[i + 1] += nb.wall_start[i];
   nb.wall_id.resize(nb.wall_start[n]);
   nb.wall_image.assign(nb.wall_start[n], 0);
-#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
+#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin) num_threads(w.threads.team())
   for (Index i = 0; i < n; ++i) {
     Index q = nb.wall_start[i];
     for_each_wall(i, [&](Index k, std::int8_t s) {
@@ -466,7 +468,7 @@ void carry_histories(World& w, const OldHistories& old, const std::vector<std::i
   if (old.empty()) return;
   const bool periodic = w.periodic.enabled;
   auto wrap = [&](Index id) { return periodic ? int(wrap_of_id[static_cast<std::size_t>(id)]) : 0; };
-#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
+#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin) num_threads(w.threads.team())
   for (Index i = 0; i < n; ++i) {
     for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p)
       if (const Keyed* k = find_history(old.pairs, pair_key(P.id[i], P.id[nb.pair_j[p]]))) {
@@ -551,9 +553,54 @@ void store_batch(NeighbourData& nb, const PairBatch& b) {
   }
 }
 
+// The bodies of a batch's lanes (filled by the scan), for the second pass that loads their state.
+struct BatchBodies {
+  Index i[PairBatch::B], j[PairBatch::B];
+  std::int8_t image[PairBatch::B];
+};
+
+// Second pass over a filled batch: the two bodies' masses, velocities, spins (j's rotated with its
+// periodic image) and the pair's history into the lanes.
+void load_batch_state(const StepContext& c, const BatchBodies& bodies, PairBatch& b) {
+  const Particles& P = c.P;
+  for (int k = 0; k < b.count; ++k) {
+    const Index i = bodies.i[k], j = bodies.j[k];
+    const int s = bodies.image[k];
+    b.ri[k] = P.radius[i];
+    b.mi[k] = P.mass[i];
+    b.mj[k] = P.mass[j];
+    b.vix[k] = P.v[i].x();
+    b.viy[k] = P.v[i].y();
+    b.viz[k] = P.v[i].z();
+    b.wix[k] = P.w[i].x();
+    b.wiy[k] = P.w[i].y();
+    b.wiz[k] = P.w[i].z();
+    const Vec3 vj = s == 0 ? P.v[j] : Vec3(rot(c.R, s) * P.v[j]);
+    const Vec3 wj = s == 0 ? P.w[j] : Vec3(rot(c.R, s) * P.w[j]);
+    b.vjx[k] = vj.x();
+    b.vjy[k] = vj.y();
+    b.vjz[k] = vj.z();
+    b.wjx[k] = wj.x();
+    b.wjy[k] = wj.y();
+    b.wjz[k] = wj.z();
+    const ContactHistory& h = c.nb.pair_hist[b.slot[k]];
+    b.fsx[k] = h.fs.x();
+    b.fsy[k] = h.fs.y();
+    b.fsz[k] = h.fs.z();
+    b.mrx[k] = h.mr.x();
+    b.mry[k] = h.mr.y();
+    b.mrz[k] = h.mr.z();
+  }
+}
+
 // Ball-ball contact law, parallel over rows: each pair writes only its own slots. The touching pairs of
 // a thread's rows are gathered into batches and evaluated by the vectorised kernel (contact_batch.hpp),
 // which gives each pair the bits of the scalar contact_force().
+//
+// The scan is branch-free in the touching test (about half the listed pairs touch, at random, so a
+// branch on it mispredicts often): every listed pair writes its geometry into the next free lane and
+// the lane count advances only if the pair touches. The bodies' state is loaded for the touching lanes
+// only, in a second pass when the batch is full.
 void stage_contact_forces(StepContext& c) {
   Particles& P = c.P;
   NeighbourData& nb = c.nb;
@@ -561,67 +608,48 @@ void stage_contact_forces(StepContext& c) {
   const double dt = c.dt;
   const ContactModel& model = c.model;
   const LinearParams& bb = model.ball_ball;
-#pragma omp parallel if (n >= kParallelMin)
+#pragma omp parallel if (n >= kParallelMin) num_threads(c.w.threads.team())
   {
     PairBatch b;
+    BatchBodies bodies;
     const auto flush = [&] {
+      load_batch_state(c, bodies, b);
       pair_contact_batch(bb, model, dt, b);
       store_batch(nb, b);
       b.count = 0;
     };
 #pragma omp for schedule(static) nowait
     for (Index i = 0; i < n; ++i) {
-      const Vec3 xi = P.x[i], vi = P.v[i], wi = P.w[i];
-      const double ri = P.radius[i], mi = P.mass[i];
+      const Vec3 xi = P.x[i];
+      const double ri = P.radius[i];
       for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p) {
         const Index j = nb.pair_j[p];
         const int s = nb.pair_image[p];
-        // j, or its periodic image R^s x_j (velocity and spin rotated with it)
+        // j, or its periodic image R^s x_j
         const Vec3 xj = s == 0 ? P.x[j] : c.w.periodic.rotate_point(rot(c.R, s), P.x[j]);
         const Vec3 d = xi - xj;
-        const double rs = ri + P.radius[j];
+        const double rj = P.radius[j];
+        const double rs = ri + rj;
         const double dist2 = d.squaredNorm();
-        if (dist2 >= rs * rs) {
-          if (nb.pair_active[p]) {
-            nb.pair_active[p] = 0;
-            nb.pair_hist[p] = ContactHistory{};
-            nb.pair_force[p].setZero();
-            nb.pair_torque_i[p].setZero();
-            nb.pair_torque_j[p].setZero();
-          }
-          continue;
-        }
-        const int k = b.count++;
+        const bool touching = !(dist2 >= rs * rs);
+        const int k = b.count;
         b.slot[k] = p;
         b.dx[k] = d.x();
         b.dy[k] = d.y();
         b.dz[k] = d.z();
         b.dist2[k] = dist2;
-        b.ri[k] = ri;
-        b.rj[k] = P.radius[j];
-        b.mi[k] = mi;
-        b.mj[k] = P.mass[j];
-        b.vix[k] = vi.x();
-        b.viy[k] = vi.y();
-        b.viz[k] = vi.z();
-        b.wix[k] = wi.x();
-        b.wiy[k] = wi.y();
-        b.wiz[k] = wi.z();
-        const Vec3 vj = s == 0 ? P.v[j] : Vec3(rot(c.R, s) * P.v[j]);
-        const Vec3 wj = s == 0 ? P.w[j] : Vec3(rot(c.R, s) * P.w[j]);
-        b.vjx[k] = vj.x();
-        b.vjy[k] = vj.y();
-        b.vjz[k] = vj.z();
-        b.wjx[k] = wj.x();
-        b.wjy[k] = wj.y();
-        b.wjz[k] = wj.z();
-        const ContactHistory& h = nb.pair_hist[p];
-        b.fsx[k] = h.fs.x();
-        b.fsy[k] = h.fs.y();
-        b.fsz[k] = h.fs.z();
-        b.mrx[k] = h.mr.x();
-        b.mry[k] = h.mr.y();
-        b.mrz[k] = h.mr.z();
+        b.rj[k] = rj;
+        bodies.i[k] = i;
+        bodies.j[k] = j;
+        bodies.image[k] = static_cast<std::int8_t>(s);
+        b.count = k + static_cast<int>(touching);
+        if (!touching & (nb.pair_active[p] != 0)) {  // the contact has just opened
+          nb.pair_active[p] = 0;
+          nb.pair_hist[p] = ContactHistory{};
+          nb.pair_force[p].setZero();
+          nb.pair_torque_i[p].setZero();
+          nb.pair_torque_j[p].setZero();
+        }
         if (b.count == PairBatch::B) flush();
       }
     }
@@ -637,7 +665,7 @@ void wall_contacts(StepContext& c) {
   const double dt = c.dt;
   const ContactModel& model = c.model;
   const LinearParams& bw = model.ball_wall;
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+#pragma omp parallel for schedule(static) if (n >= kParallelMin) num_threads(c.w.threads.team())
   for (Index i = 0; i < n; ++i) {
     const double ri = P.radius[i];
     for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
@@ -688,7 +716,7 @@ void wall_load_sums(StepContext& c) {
   auto& axis_point = nb.wall_axis_point;
   axis_point.resize(nw);
   for (std::size_t k = 0; k < nw; ++k) axis_point[k] = wall_axis_point(walls[k]);
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+#pragma omp parallel for schedule(static) if (n >= kParallelMin) num_threads(c.w.threads.team())
   for (Index b = 0; b < nblk; ++b) {
     NeighbourData::WallLoad* L = &part[static_cast<std::size_t>(b) * nw];
     for (std::size_t k = 0; k < nw; ++k) L[k] = NeighbourData::WallLoad{};
@@ -737,7 +765,9 @@ bool stage_gather_integrate(StepContext& c) {
   const Vec3 g = c.w.gravity;
   const bool move = !c.w.fixed_particles;
   bool bad = false;
-#pragma omp parallel for schedule(static) reduction(|| : bad) if (n >= kParallelMin)
+#pragma omp parallel for schedule(static) reduction(||                            \
+                                                    : bad) if (n >= kParallelMin) \
+    num_threads(c.w.threads.team())
   for (Index i = 0; i < n; ++i) {
     Vec3 F = P.mass[i] * g;
     Vec3 T = Vec3::Zero();
@@ -799,6 +829,9 @@ StepStatus step(World& w) {
   if (!(w.dt > 0.0)) throw DemError("step: dt must be > 0 (call set_auto_timestep or set dt)");
   // (a rebuild may re-sort the particles, never add or remove one: n holds for the whole step)
   StepContext c{w, w.particles, w.nb, w.model, w.particles.size(), w.dt, image_rotations(w.periodic)};
+  // the thread count of this step's parallel stages (thread_governor.hpp); timed over the whole step
+  if (c.n >= kParallelMin) w.threads.threads();
+  const double t_step = omp_get_wtime();
   {
     Timer t(w.profile, Stage::neighbours);
     stage_neighbours(c);
@@ -820,6 +853,7 @@ StepStatus step(World& w) {
     Timer t(w.profile, Stage::move_walls);
     stage_move_walls(c);
   }
+  if (c.n >= kParallelMin) w.threads.record(omp_get_wtime() - t_step);
   w.time += w.dt;
   ++w.step_count;
   return bad ? StepStatus::non_finite : StepStatus::ok;

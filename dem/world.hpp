@@ -25,6 +25,7 @@
 #include "dem/contact_params.hpp"
 #include "dem/particles.hpp"
 #include "dem/periodic.hpp"
+#include "dem/thread_governor.hpp"
 #include "dem/walls.hpp"
 
 namespace dem {
@@ -97,6 +98,7 @@ struct World {
   NeighbourSettings neighbour;
   NeighbourData nb;
   Profile profile;
+  ThreadGovernor threads;        // OpenMP threads per step (adaptive by default; results do not depend on it)
   bool fixed_particles = false;  // tests: compute forces but do not move particles
 
   Index add_wall(Wall w);

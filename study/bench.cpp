@@ -11,6 +11,7 @@
 #include "dem/ringshear/run_case.hpp"
 #include "dem/ringshear/shear.hpp"
 #include "dem/ringshear/specimen.hpp"
+#include "dem/thread_governor.hpp"
 
 namespace study {
 
@@ -38,6 +39,8 @@ struct Timed {
   dem::Profile profile;
   rs::ShearTimes times;
   std::int64_t steps = 0;
+  std::int64_t steps_one_thread = 0;  // steps the thread governor ran on 1 thread
+  std::int64_t switches = 0;
   std::string status = "ok";
 };
 
@@ -83,6 +86,8 @@ std::string run_bench(const rs::RingShearConfig& cfg, const BenchOptions& opt) {
     t.seconds = omp_get_wtime() - t0;
     t.profile = w.profile;
     t.steps = so.steps;
+    t.steps_one_thread = w.threads.steps_at(1);
+    t.switches = w.threads.switches();
     if (so.end == rs::ShearOutcome::End::failed) t.status = "failed: " + so.fail;
     return t;
   };
@@ -117,7 +122,9 @@ std::string run_bench(const rs::RingShearConfig& cfg, const BenchOptions& opt) {
     << " gather_integrate=" << us(stage(dem::Stage::gather_integrate))
     << " move_walls=" << us(stage(dem::Stage::move_walls)) << " servo=" << us(best.times.servo_s)
     << " measurements=" << us(best.times.measurements_s) << " io=" << us(best.times.io_s)
-    << " other=" << us(std::max(0.0, best.seconds - accounted)) << " rebuilds=" << best.profile.rebuilds;
+    << " other=" << us(std::max(0.0, best.seconds - accounted)) << " rebuilds=" << best.profile.rebuilds
+    << " adaptive_threads=" << (dem::ThreadGovernor::default_adaptive() ? 1 : 0)
+    << " steps_on_1_thread=" << best.steps_one_thread << " thread_switches=" << best.switches;
   if (opt.compare_with > 0)
     o << " us_1_thread=" << best1.seconds / (n * double(std::max<std::int64_t>(1, best1.steps))) * 1e6
       << " speedup=" << best1.seconds / best.seconds;

@@ -7,8 +7,10 @@
 // is prepared once and cached in <out>/specimens (the preparation cache of `study run`); every timed
 // repeat starts from that cached specimen. Output: one line of key=value fields,
 //   us_per_particle_step threads dt steps wall_s_per_percent_strain particles repeats case h0_mm
-//   neighbours contact_forces walls gather_integrate move_walls servo measurements io other
-//   [us_1_thread speedup] status
+//   neighbours contact_forces walls gather_integrate move_walls servo measurements io other rebuilds
+//   adaptive_threads steps_on_1_thread thread_switches [us_1_thread speedup] status
+// (steps_on_1_thread: of the fastest repeat, the steps the thread governor ran on one thread,
+// dem/thread_governor.hpp; --fixed-threads turns the governor off)
 // the per-stage fields in µs per particle-step of the fastest repeat (on a shared machine noise only
 // adds time). A benchmark, never a timed test.
 #pragma once

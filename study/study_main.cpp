@@ -2,7 +2,8 @@
 //   study run FILE.toml [--set key=value]... [--dry-run] [--jobs J] [--threads T] [--out DIR]
 //   study report runs/<study> [--report-dir DIR]
 //   study config FILE.toml [--set key=value]...
-//   study bench [CASE.toml] [--threads N] [--steps K] [--repeats R] [--compare-with N] (study/bench.hpp)
+//   study bench [CASE.toml] [--threads N] [--steps K] [--repeats R] [--compare-with N] [--fixed-threads]
+//               (study/bench.hpp)
 //   study export-liggghts [CASE.toml] --out DIR (the LIGGGHTS peer deck, tests/peers/liggghts/)
 // A FILE with a [sweep] table is a study (see study/sweep.hpp); without, a single case.
 #include <omp.h>
@@ -20,6 +21,7 @@
 #include "dem/common/toml_input.hpp"
 #include "dem/ringshear/config_toml.hpp"
 #include "dem/ringshear/plausibility.hpp"
+#include "dem/thread_governor.hpp"
 #include "dem/tools/cli_checks.hpp"
 #include "study/bench.hpp"
 #include "study/housekeeping.hpp"
@@ -93,6 +95,12 @@ int main(int argc, char** argv) {
   run->add_flag("--no-report", no_report, "do not write the report of a sweep");
   run->add_flag("--dry-run", dry, "print the plan and stop");
   run->add_flag("--quiet", ro.quiet, "no progress lines");
+  bool fixed_threads = false;
+  const char* fixed_help =
+      "always use all the threads; default: each case times its steps and runs on fewer threads while that "
+      "is faster, e.g. beside another busy process (results are the same bits either way; "
+      "dem/thread_governor.hpp)";
+  run->add_flag("--fixed-threads", fixed_threads, fixed_help);
 
   std::string study_dir;
   auto* rep = app.add_subcommand("report", "rebuild a study's report from its results alone");
@@ -126,6 +134,7 @@ int main(int argc, char** argv) {
       ->check(cli_checks::at_least(1));
   bench->add_option("--compare-with", bo.compare_with, "time 1 and N threads alternately")
       ->check(cli_checks::at_least(1));
+  bench->add_flag("--fixed-threads", fixed_threads, fixed_help);
 
   std::string export_file, export_dir, export_cache = "runs/bench/specimens";
   std::vector<std::string> export_sets;
@@ -138,6 +147,7 @@ int main(int argc, char** argv) {
   exp->add_option("--cache", export_cache, "prepared-specimen cache (default runs/bench/specimens)")
       ->check(cli_checks::non_empty_path());
   CLI11_PARSE(app, argc, argv);
+  dem::ThreadGovernor::set_default_adaptive(!fixed_threads);
 
   try {
     if (*show) {

@@ -28,6 +28,22 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// ", on 2 threads" or, when the thread governor moved (dem/thread_governor.hpp), ", on 2 threads
+// (adaptive: 37 % of the steps on 1)"
+std::string thread_use(const World& w) {
+  const int n = w.threads.max_threads() > 0 ? w.threads.max_threads() : w.threads.team();
+  std::string s = ", on " + std::to_string(n) + (n == 1 ? " thread" : " threads");
+  std::int64_t total = 0;
+  for (int k = 1; k <= n; ++k) total += w.threads.steps_at(k);
+  if (w.threads.switches() > 0 && total > 0) {
+    char b[96];
+    std::snprintf(b, sizeof b, " (adaptive: %.0f %% of the steps on 1)",
+                  100.0 * double(w.threads.steps_at(1)) / double(total));
+    s += b;
+  }
+  return s;
+}
+
 std::string profile_csv(const std::vector<std::pair<double, std::vector<ProfileRow>>>& profiles) {
   std::string o = "shear_strain,z_mm,z_over_h,v_theta_mm_per_s,v_theta_over_wall,count\n";
   for (const auto& [g, rows] : profiles)
@@ -211,7 +227,7 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
   write_status(RunStatus::complete, "", fnv_hex(series_text), fnv_hex(metrics_text));
   common::write_file_atomic(case_path(dir, case_files::kMetrics), metrics_text);
   log("complete: " + std::to_string(st.h.steps) + " shear steps, " + common::number_text(res.shear_wall_s) +
-      " s wall, " + common::number_text(res.us_per_particle_step) + " us/particle-step");
+      " s wall, " + common::number_text(res.us_per_particle_step) + " us/particle-step" + thread_use(w));
   return res;
 }
 

@@ -124,3 +124,18 @@ TEST_CASE("state hash detects a 1-ulp change of one initial position", "[dem][de
   for (std::size_t k = 0; k < a.x.size(); ++k) moved += a.x[k] != b.x[k];
   CHECK(moved > 0);
 }
+
+TEST_CASE("state hash is identical when the thread count changes between steps (1, 2, 3 in turn)") {
+  const Run one = run_with_threads(1);
+  const int old = omp_get_max_threads();
+  static const dem::World loaded = dem::scene::load_scene(scene_path("cloud_ring_determinism.toml")).world;
+  dem::World w = loaded;
+  w.threads.set_adaptive(false);  // the count each segment sets, exactly
+  for (int k = 0; k < kSteps; ++k) {
+    omp_set_num_threads(1 + (k / 7) % 3);  // 7 steps on 1, 7 on 2, 7 on 3, ...
+    REQUIRE(dem::step(w) == dem::StepStatus::ok);
+  }
+  omp_set_num_threads(old);
+  CHECK(w.threads.steps_at(3) > 0);
+  CHECK(dem::state_hash(w) == one.hash);
+}

@@ -1,0 +1,77 @@
+// Adaptive OpenMP thread count for the stepping loop.
+//
+// Every stage of step() gives the same bits for any thread count (each particle and each contact slot is
+// written by exactly one thread, and every sum runs in a fixed order), so the count may change between
+// steps without changing a result. The governor uses that freedom: a step's parallel stages end at
+// barriers, and when another process shares a core with one of the threads, every barrier waits for
+// the thread that lost its core (on 2 cores, beside one other CPU-bound process, 2 threads measured
+// 4.7x slower than when idle, and 2.6x slower than 1 thread). So it times windows of steps, and every
+// so often times one window at another count (half or double the current one, within [1, max]); it
+// moves to that count when it was faster by a clear margin. It probes soon after the time per step at
+// the current count moves by a large factor (the machine got busier or quieter), and less and less
+// often (up to every kMaxInterval windows) while the current count keeps winning.
+//
+// The governor's state is about the machine, not the simulation: it is not checkpointed and not part of
+// the state hash.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+
+namespace dem {
+
+class ThreadGovernor {
+ public:
+  static constexpr int kWindow = 64;        // steps per timing window
+  static constexpr int kMinInterval = 16;   // windows between probes after a change
+  static constexpr int kMaxInterval = 256;  // ... at most, while the current count keeps winning
+  static constexpr double kSwitch = 0.9;    // a probe must be this much faster per step to win
+  static constexpr double kDrift = 1.5;     // a change of the time per step by this factor: probe soon
+  static constexpr int kMaxCounted = 64;    // threads counts above this are counted as this in steps_at()
+
+  // adaptive false: always the OpenMP maximum (omp_get_max_threads() of the stepping thread).
+  void set_adaptive(bool adaptive) { adaptive_ = adaptive; }
+  bool adaptive() const { return adaptive_; }
+  // The process-wide default of new governors (true; a command line's --fixed-threads sets false once
+  // at start-up).
+  static void set_default_adaptive(bool adaptive);
+  static bool default_adaptive();
+
+  ThreadGovernor();
+
+  // Thread count for the next step; the caller runs the step with it and reports its wall time.
+  int threads();
+  void record(double seconds);
+  // The count of the step in progress (threads()' last answer; before the first step, the OpenMP maximum).
+  int team() const;
+  // The most it may use (the OpenMP maximum when stepping started; 0 before the first step).
+  int max_threads() const { return max_; }
+
+  // Steps run at each thread count, and how often the count changed (since construction).
+  std::int64_t steps_at(int threads) const;
+  std::int64_t switches() const { return switches_; }
+
+ private:
+  void start(int max_threads);
+  void end_window(double per_step);
+  int alternative() const;
+
+  static std::atomic<bool> default_adaptive_;
+  bool adaptive_;
+  int max_ = 0;      // the OpenMP maximum when the governor (re)started; 0: not started
+  int current_ = 1;  // count of the normal windows
+  int running_ = 1;  // count of the window in progress (current_, or the probe's)
+  bool probing_ = false;
+  bool probe_up_ = false;  // the next probe doubles (else halves)
+  int steps_in_window_ = 0;
+  double window_s_ = 0.0;
+  int windows_since_probe_ = 0;
+  int interval_ = kMinInterval;
+  double last_current_ = 0.0;  // time per step of the last normal window [s]
+  double settled_ = 0.0;       // ... when the current count was last confirmed or chosen [s]
+  std::int64_t switches_ = 0;
+  std::array<std::int64_t, kMaxCounted + 1> steps_at_{};
+};
+
+}  // namespace dem
