@@ -5,6 +5,8 @@
 #   1. build/bin/study bench --compare-with 2 --repeats R   (1 and 2 threads alternately, fastest of R)
 #   2. build/bin/study bench --threads 1 --repeats R        (the per-stage split on 1 thread)
 #   3. bash tests/peers/liggghts/run.sh                     (LIGGGHTS 3.8 on 1 and 2 MPI ranks)
+#   4. beside one CPU-bound competitor of equal priority (sha256sum /dev/zero, one core): the project on
+#      2 threads (adaptive thread count, the default), on 2 threads with --fixed-threads, and on 1 thread
 # Run it on an idle machine (the load average before and after goes into the report).
 #   bash scripts/benchmarks.sh [--repeats R] [--steps K] [--case CASE.toml] [--out-dir reports]
 # (--case: another case for both codes, e.g. sweeps/smoke.toml to try the script; --steps K: K steps in
@@ -37,6 +39,17 @@ one=$("$study" bench "${case_args[@]}" --threads 1 --repeats "$repeats" "${steps
 lig=$(bash tests/peers/liggghts/run.sh "${case_args[@]}" "${steps_args[@]}" | grep '^liggghts_')
 lig_version=$(dpkg-query -W -f='${Version}' liggghts 2> /dev/null || echo "?")
 
+# 4. a busy machine: one other CPU-bound process at the same priority for the three runs
+sha256sum /dev/zero > /dev/null &
+competitor=$!
+trap 'kill $competitor 2> /dev/null || true' EXIT
+busy_adaptive=$("$study" bench "${case_args[@]}" --threads 2 --repeats "$repeats" "${steps_args[@]}" | tail -1)
+busy_fixed=$("$study" bench "${case_args[@]}" --threads 2 --fixed-threads --repeats "$repeats" "${steps_args[@]}" | tail -1)
+busy_one=$("$study" bench "${case_args[@]}" --threads 1 --repeats "$repeats" "${steps_args[@]}" | tail -1)
+kill $competitor 2> /dev/null || true
+wait $competitor 2> /dev/null || true
+trap - EXIT
+
 finished=$(date -u +%Y-%m-%dT%H:%M:%SZ)
 load_after=$(cut -d' ' -f1-3 /proc/loadavg)
 
@@ -56,6 +69,9 @@ csv="$out_dir/benchmarks.csv"
   }
   row ringshear threads 1 "$one"
   row ringshear threads 2 "$both"
+  row ringshear_busy_adaptive threads 2 "$busy_adaptive"
+  row ringshear_busy_fixed threads 2 "$busy_fixed"
+  row ringshear_busy threads 1 "$busy_one"
   ligrow() {
     [ -n "$2" ] || return 0
     echo "liggghts,mpi_ranks,$1,$(field "$2" liggghts_us_per_particle_step),$(field "$2" dt),$(field "$2" steps),$(field "$2" wall_s_per_percent_strain)$(for k in $stages; do printf ','; done)"
@@ -71,8 +87,9 @@ p1c=$(field "$both" us_1_thread) speedup=$(field "$both" speedup)
 l1=$(field "$lig1" liggghts_us_per_particle_step) l2=$(field "$lig2" liggghts_us_per_particle_step)
 w1=$(field "$one" wall_s_per_percent_strain) w2=$(field "$both" wall_s_per_percent_strain)
 lw1=$(field "$lig1" wall_s_per_percent_strain) lw2=$(field "$lig2" wall_s_per_percent_strain)
-# rate_sweep.toml: 4 high-rate cases (gamma 0.2 = 20 %) and 4 low-rate ones (10x the steps), one at a time
-sweep_h() { awk -v w="$1" 'BEGIN { if (w == "") print "–"; else printf "%.1f", (4 * 20 + 4 * 200) * w / 3600 }'; }
+# rate_sweep.toml: 4 high-rate cases to its gamma_max and 4 low-rate ones (10x the steps), one at a time
+gmax=$(sed -n 's/^"loading.shear_strain_max" *= *//p' sweeps/rate_sweep.toml | head -1)
+sweep_h() { awk -v w="$1" -v g="$gmax" 'BEGIN { if (w == "") print "–"; else printf "%.1f", (4 + 40) * 100 * g * w / 3600 }'; }
 md="$out_dir/benchmarks.md"
 {
   echo "# Benchmarks: the ring-shear phase, this project against LIGGGHTS"
@@ -94,8 +111,21 @@ md="$out_dir/benchmarks.md"
   echo "Ratios: LIGGGHTS / ringshear per particle-step $(ratio "$l1" "$p1") on 1 core, $(ratio "$l2" "$p2") on 2;"
   echo "per unit of strain $(ratio "$lw1" "$w1") on 1 core, $(ratio "$lw2" "$w2") on 2. From 1 to 2: ringshear"
   echo "$speedup× (1 and 2 threads alternately, fastest of $repeats; 1 thread there $p1c µs), LIGGGHTS $(ratio "$l1" "$l2")×."
-  echo "rate_sweep: the 8 cases of sweeps/rate_sweep.toml sheared to γ = 0.2 one after another at this specimen's"
+  echo "rate_sweep: the 8 cases of sweeps/rate_sweep.toml sheared to γ = $gmax one after another at this specimen's"
   echo "h0 (preparation excluded)."
+  echo
+  echo "Busy machine: the same runs beside one CPU-bound process of equal priority (\`sha256sum /dev/zero\`,"
+  echo "one core). The adaptive thread count (dem/thread_governor.hpp) is the default; the target is that"
+  echo "2 threads are never slower than 1 thread would be alone ($p1 µs above)."
+  echo
+  echo "| run | µs / particle-step | steps on 1 thread | vs 1 thread alone |"
+  echo "|---|---|---|---|"
+  busy_row() {
+    echo "| $1 | $(field "$2" us_per_particle_step) | $(field "$2" steps_on_1_thread) of $(field "$2" steps) | $(ratio "$(field "$2" us_per_particle_step)" "$p1") |"
+  }
+  busy_row "2 threads, adaptive (default)" "$busy_adaptive"
+  busy_row "2 threads, --fixed-threads" "$busy_fixed"
+  busy_row "1 thread" "$busy_one"
   echo
   echo "Per-stage split of the project's shear phase (µs per particle-step):"
   echo
@@ -109,6 +139,9 @@ md="$out_dir/benchmarks.md"
   echo "$both"
   echo "$one"
   echo "$lig"
+  echo "$busy_adaptive"
+  echo "$busy_fixed"
+  echo "$busy_one"
   echo '```'
 } > "$md"
 echo "wrote $md and $csv"

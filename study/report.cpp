@@ -102,14 +102,22 @@ void write_study_report(const std::string& study_dir, const std::string& report_
   if (!parent.empty()) fs::create_directories(parent);
   const Plotter plotter(detect_gnuplot(!options.figures), (parent / stem).string(), stem);
   const Context ctx{s, plotter, warn};
+  StudyData noise_study;
+  NoiseSource noise;
+  if (!options.noise_from.empty()) {
+    std::vector<std::string> nwarn;
+    noise_study = load_study(options.noise_from, nwarn);
+    for (const auto& w : nwarn) warn.push_back("noise source " + options.noise_from + ": " + w);
+    noise = {&noise_study, options.noise_from};
+  }
   std::string md = section_study(s, study_dir);
   md += section_fig3(ctx);
   md += section_fig4(ctx);
   md += section_tau(ctx);
   md += section_profiles(ctx);
-  md += section_metrics(s);
+  md += section_metrics(s, noise);
   md += section_inertial(s);
-  md += section_trends(s);
+  md += section_trends(s, noise);
   md += section_provenance(s);
   if (has_sector_axis(s)) md += section_sector(s);
   md += section_warnings(warn);

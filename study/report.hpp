@@ -13,6 +13,9 @@ namespace study {
 
 struct ReportOptions {
   bool figures = true;  // false: no gnuplot, as if it were not installed (also: RINGSHEAR_NO_GNUPLOT=1)
+  // a study directory of replicates whose seed-to-seed noise stands for this study's when every case
+  // here has one seed (trends.hpp NoiseSource); empty: none
+  std::string noise_from;
 };
 
 // Writes the report to `report_path` and its figures to <dir of report>/<stem of report>/. Problems

@@ -6,6 +6,7 @@
 
 #include "study/plots.hpp"
 #include "study/report_data.hpp"
+#include "study/trends.hpp"
 
 namespace study::detail {
 
@@ -15,16 +16,16 @@ struct Context {
   std::vector<std::string>& warnings;
 };
 
-std::string section_fig3(const Context& c);          // 2: q and eps_v against gamma per sigma_n
-std::string section_fig4(const Context& c);          // 3: CN and porosity against gamma per sigma_n
-std::string section_tau(const Context& c);           // 4: torque-based tau beside q
-std::string section_profiles(const Context& c);      // 5: v_theta / v_wall against z/h
-std::string section_metrics(const StudyData& s);     // 6
-std::string section_inertial(const StudyData& s);    // 7
-std::string section_trends(const StudyData& s);      // 8
-std::string section_provenance(const StudyData& s);  // 9
-bool has_sector_axis(const StudyData& s);            // a cell.sector_deg axis
-std::string section_sector(const StudyData& s);      // 10 (only with a sector axis)
+std::string section_fig3(const Context& c);      // 2: q and eps_v against gamma per sigma_n
+std::string section_fig4(const Context& c);      // 3: CN and porosity against gamma per sigma_n
+std::string section_tau(const Context& c);       // 4: torque-based tau beside q
+std::string section_profiles(const Context& c);  // 5: v_theta / v_wall against z/h
+std::string section_metrics(const StudyData& s, const NoiseSource& noise = {});  // 6
+std::string section_inertial(const StudyData& s);                                // 7
+std::string section_trends(const StudyData& s, const NoiseSource& noise = {});   // 8
+std::string section_provenance(const StudyData& s);                              // 9
+bool has_sector_axis(const StudyData& s);                                        // a cell.sector_deg axis
+std::string section_sector(const StudyData& s);  // 10 (only with a sector axis)
 
 // Markdown helpers.
 std::string md_cell(const std::string& s);  // '|' escaped, newlines flattened

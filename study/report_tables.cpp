@@ -79,20 +79,37 @@ double series_extreme(const CaseData& c, const std::string& col, bool max) {
 }
 // Mean ± seed-to-seed standard deviation of each condition (the cases that differ only in the seed), when
 // the study has replicates.
-std::string replicate_table(const StudyData& s) {
+std::vector<std::string> concat(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+std::string replicate_table(const StudyData& s, const NoiseSource& noise) {
   const std::vector<std::string> metrics{"peak_q_kPa",        "gamma_at_peak_q",  "residual_q_kPa",
                                          "peak_tau_kPa",      "residual_tau_kPa", "final_vol_strain",
                                          "residual_porosity", "residual_cn"};
+  const std::vector<std::string> heads{"peak q [kPa]",     "γ at peak q", "residual q [kPa]",  "peak τ [kPa]",
+                                       "residual τ [kPa]", "final ε_v",   "residual porosity", "residual CN"};
   const auto conds = condition_stats(s, metrics);
-  if (std::none_of(conds.begin(), conds.end(), [](const ConditionStats& c) { return c.seeds >= 2; }))
-    return "\nEvery case has one seed: the seed-to-seed noise is unknown, and the trend verdicts below rest "
-           "on "
-           "the tolerances alone.\n";
+  if (std::none_of(conds.begin(), conds.end(), [](const ConditionStats& c) { return c.seeds >= 2; })) {
+    const std::vector<double> sd = noise.study ? pooled_sd(*noise.study, metrics) : std::vector<double>{};
+    if (std::none_of(sd.begin(), sd.end(), [](double v) { return std::isfinite(v); }))
+      return "\nEvery case has one seed: the seed-to-seed noise is unknown, and the trend verdicts below "
+             "rest on the tolerances alone.\n";
+    std::string o = "\nEvery case has one seed. The seed-to-seed noise is taken from the replicates of `" +
+                    noise.label +
+                    "`: the pooled sample standard deviation of each metric over its conditions with two or "
+                    "more seeds, sqrt(Σ(n−1)s²/Σ(n−1)). The trend verdicts below use it as the noise of each "
+                    "single case.\n\n";
+    o += md_header(concat({"noise source"}, heads));
+    std::vector<std::string> row{noise.label};
+    for (double v : sd) row.push_back(fmt_num(v, 2));
+    return o + md_row(row);
+  }
   std::string o =
       "\nReplicate noise: mean ± sample standard deviation over the seeds of each condition (cases that "
       "differ only in `case.seed`). The trend verdicts use these means and this noise.\n\n";
-  o += md_header({"condition", "seeds", "peak q [kPa]", "γ at peak q", "residual q [kPa]", "peak τ [kPa]",
-                  "residual τ [kPa]", "final ε_v", "residual porosity", "residual CN"});
+  o += md_header(concat({"condition", "seeds"}, heads));
   for (const auto& c : conds) {
     std::vector<std::string> row{c.id, std::to_string(c.seeds)};
     for (std::size_t k = 0; k < metrics.size(); ++k)
@@ -103,7 +120,7 @@ std::string replicate_table(const StudyData& s) {
 }
 }  // namespace
 
-std::string section_metrics(const StudyData& s) {
+std::string section_metrics(const StudyData& s, const NoiseSource& noise) {
   std::string o = "## 6. Metrics\n\n";
   o += "One row per case (metrics.csv definitions: residual = mean over the last residual window of γ; τ "
        "from the "
@@ -124,7 +141,7 @@ std::string section_metrics(const StudyData& s) {
     row.push_back(status_cell(c));
     o += md_row(row);
   }
-  o += replicate_table(s);
+  o += replicate_table(s, noise);
   o += "\nSpecimens after preparation (porosity over the settled height between the platens, and over the "
        "nominal cell height as the paper's 53 % most likely is):\n\n";
   o += md_header({"case", "particles", "height after preparation [mm]", "h0 [mm]", "porosity (settled)",
@@ -159,7 +176,7 @@ std::string section_inertial(const StudyData& s) {
   return o + "\n";
 }
 
-std::string section_trends(const StudyData& s) {
+std::string section_trends(const StudyData& s, const NoiseSource& noise_source) {
   std::string o = "## 8. Paper trends\n\n";
   o +=
       "Each finding of the paper (DESIGN.md \"What the paper found\", items 1–4) as checkable statements. "
@@ -177,7 +194,7 @@ std::string section_trends(const StudyData& s) {
       "torque-based τ (q starts at the consolidated state's deviator and relaxes first).\n\n";
   o += md_header({"#", "statement", "verdict", "numbers (case ids)", "rule"});
   int agree = 0, disagree = 0, noise = 0, mixed = 0, na = 0;
-  for (const auto& t : evaluate_trends(s)) {
+  for (const auto& t : evaluate_trends(s, {}, noise_source)) {
     o += md_row({t.finding, t.statement, to_string(t.verdict), t.evidence, t.rule});
     agree += t.verdict == Verdict::agrees;
     disagree += t.verdict == Verdict::disagrees;

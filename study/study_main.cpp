@@ -48,7 +48,7 @@ int rank_of_world() {
   return 0;
 }
 
-int report(const std::string& study_dir, const std::string& report_dir) {
+int report(const std::string& study_dir, const std::string& report_dir, const std::string& noise_from) {
   // the study's own name (study.csv), so that a copy of its results elsewhere (reports/<name>/data)
   // rebuilds the same report; else the folder's name
   std::string name;
@@ -62,7 +62,9 @@ int report(const std::string& study_dir, const std::string& report_dir) {
   std::filesystem::create_directories(report_dir);
   const std::string path = report_dir + "/" + name + ".md";
   std::string warnings;
-  study::write_study_report(study_dir, path, &warnings);
+  study::ReportOptions options;
+  options.noise_from = noise_from;
+  study::write_study_report(study_dir, path, options, &warnings);
   if (!warnings.empty()) std::fprintf(stderr, "%s", warnings.c_str());
   std::printf("report: %s\n", path.c_str());
   return 0;
@@ -109,6 +111,11 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingDirectory);
   rep->add_option("--report-dir", report_dir, "where the report goes (default reports)")
       ->check(cli_checks::non_empty_path());
+  std::string noise_from;
+  rep->add_option("--noise-from", noise_from,
+                  "a study of replicates (e.g. reports/rate_sweep_sector/data) whose seed-to-seed noise the "
+                  "trend verdicts use when every case here has one seed")
+      ->check(CLI::ExistingDirectory);
 
   std::string show_file;
   std::vector<std::string> show_sets;
@@ -159,7 +166,7 @@ int main(int argc, char** argv) {
                  stdout);
       return 0;
     }
-    if (*rep) return report(study_dir, report_dir);
+    if (*rep) return report(study_dir, report_dir, noise_from);
     const auto to_stderr = [](const std::string& s) { std::fprintf(stderr, "%s\n", s.c_str()); };
     if (*bench) {
       bo.log = to_stderr;
@@ -211,7 +218,7 @@ int main(int argc, char** argv) {
     std::printf("study %s: %d case(s): %d complete (%d cached), %d failed; table %s\n", plan.name.c_str(),
                 o.cases, o.complete, o.cached, o.failed, o.summary_csv.c_str());
     const bool is_sweep = plan.sweep_file != plan.base_file;
-    if (is_sweep && !no_report) report(o.study_dir, report_dir);
+    if (is_sweep && !no_report) report(o.study_dir, report_dir, "");
     return o.failed > 0 ? 1 : 0;
   } catch (const common::InputError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

@@ -212,25 +212,31 @@ Verdict combine(const std::vector<Check>& checks, int& n, int& agree, int& noise
   return Verdict::mixed;
 }
 
+// sqrt(sum (n - 1) s² / sum (n - 1)) of a quantity over the conditions with two or more seeds (NaN: none).
+double pooled_sd_of(const std::vector<Condition>& conds, const Quantity& q) {
+  double ss = 0.0;
+  int dof = 0;
+  for (const auto& c : conds) {
+    const Stat st = stat_of(c, q);
+    if (st.n >= 2 && std::isfinite(st.sd)) {
+      ss += (st.n - 1) * st.sd * st.sd;
+      dof += st.n - 1;
+    }
+  }
+  return dof > 0 ? std::sqrt(ss / dof) : kUnknown;
+}
+
 class Evaluator {
  public:
-  Evaluator(const StudyData& s, const TrendTolerances& t) : t_(t), conds_(conditions_of(s)) {
+  Evaluator(const StudyData& s, const TrendTolerances& t, const NoiseSource& noise)
+      : t_(t), conds_(conditions_of(s)), noise_label_(noise.label) {
     for (const auto& c : conds_) replicated_ = replicated_ || c.members.size() >= 2;
+    if (!replicated_ && noise.study) noise_conds_ = conditions_of(*noise.study);
   }
 
-  // Pooled sd of a quantity over the conditions with replicates (NaN when there are none).
-  double pooled_sd(const Quantity& q) const {
-    double ss = 0.0;
-    int dof = 0;
-    for (const auto& c : conds_) {
-      const Stat st = stat_of(c, q);
-      if (st.n >= 2 && std::isfinite(st.sd)) {
-        ss += (st.n - 1) * st.sd * st.sd;
-        dof += st.n - 1;
-      }
-    }
-    return dof > 0 ? std::sqrt(ss / dof) : kUnknown;
-  }
+  // Pooled sd of a quantity over the conditions with replicates (NaN when there are none); a study
+  // without replicates takes it from the noise source's conditions, if it has one.
+  double pooled_sd(const Quantity& q) const { return pooled_sd_of(replicated_ ? conds_ : noise_conds_, q); }
 
   // Pairs of conditions (a, b) with a at the higher level of f, alike in everything else.
   std::vector<std::pair<const Condition*, const Condition*>> pairs(Factor f, const Scope& scope) const {
@@ -300,8 +306,11 @@ class Evaluator {
  private:
   TrendResult result(const std::string& finding, const std::string& statement, const std::string& rule,
                      const std::vector<Check>& checks, const std::string& needs) const {
-    TrendResult r{finding, statement, rule + (replicated_ ? "" : " (one seed per case: noise unknown)"),
-                  Verdict::not_applicable, ""};
+    const std::string noise_note = replicated_ ? ""
+                                   : noise_conds_.empty()
+                                       ? " (one seed per case: noise unknown)"
+                                       : " (one seed per case: noise s from " + noise_label_ + ")";
+    TrendResult r{finding, statement, rule + noise_note, Verdict::not_applicable, ""};
     int n = 0, agree = 0, noise = 0;
     r.verdict = combine(checks, n, agree, noise);
     for (const auto& c : checks) r.evidence += (r.evidence.empty() ? "" : "; ") + c.text;
@@ -315,6 +324,8 @@ class Evaluator {
 
   const TrendTolerances& t_;
   std::vector<Condition> conds_;
+  std::vector<Condition> noise_conds_;  // of the noise source (only when the study has no replicates)
+  std::string noise_label_;
   bool replicated_ = false;
   std::vector<TrendResult> out_;
 };
@@ -510,8 +521,16 @@ std::vector<ConditionStats> condition_stats(const StudyData& s, const std::vecto
   return out;
 }
 
-std::vector<TrendResult> evaluate_trends(const StudyData& s, const TrendTolerances& tol) {
-  Evaluator e(s, tol);
+std::vector<double> pooled_sd(const StudyData& s, const std::vector<std::string>& metrics) {
+  std::vector<double> out;
+  const auto conds = conditions_of(s);
+  for (const auto& m : metrics) out.push_back(pooled_sd_of(conds, metric_q(m)));
+  return out;
+}
+
+std::vector<TrendResult> evaluate_trends(const StudyData& s, const TrendTolerances& tol,
+                                         const NoiseSource& noise) {
+  Evaluator e(s, tol, noise);
   finding1(e, s, tol);
   finding2(e, tol);
   finding3(e, tol);

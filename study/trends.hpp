@@ -46,7 +46,17 @@ struct TrendTolerances {
   double early_gamma = 0.05;       // "delayed": compared at gamma = min(0.05, half the shorter run)
 };
 
-std::vector<TrendResult> evaluate_trends(const StudyData& s, const TrendTolerances& tol = {});
+// Where the seed-to-seed noise comes from when every case of the study has one seed: another study of
+// replicates (e.g. the 60 degree sector's three packings per case for the full ring's single runs). Its
+// pooled standard deviation of each quantity (over its conditions with two or more seeds) stands for the
+// study's own. `label` names it in the rules (e.g. its directory).
+struct NoiseSource {
+  const StudyData* study = nullptr;
+  std::string label;
+};
+
+std::vector<TrendResult> evaluate_trends(const StudyData& s, const TrendTolerances& tol = {},
+                                         const NoiseSource& noise = {});
 
 // The replicate statistics of the study's conditions (complete cases grouped as the trends group them):
 // per condition its id (the case id without "-s<seed>"), the number of seeds, and per metric the mean
@@ -57,5 +67,9 @@ struct ConditionStats {
   std::vector<double> mean, sd;  // in the order of the metrics asked for
 };
 std::vector<ConditionStats> condition_stats(const StudyData& s, const std::vector<std::string>& metrics);
+
+// The pooled seed-to-seed standard deviation of each metric over the conditions with two or more seeds:
+// sqrt(sum (n - 1) s² / sum (n - 1)); NaN where no condition has replicates.
+std::vector<double> pooled_sd(const StudyData& s, const std::vector<std::string>& metrics);
 
 }  // namespace study

@@ -391,6 +391,38 @@ TEST_CASE("trend verdicts: a seed-to-seed spread larger than the difference is w
   CHECK(t.evidence == "RF 112.5 ± 25 (n = 2) vs SP 100 ± 0 (n = 2) (+12.5 %, noise 18, within noise)");
 }
 
+TEST_CASE("trend verdicts of single runs with the noise of another study's replicates", "[report]") {
+  // the noise source: two conditions with three seeds each, s = 4 and 3: pooled s = 3.536 (as above)
+  ReplicateStudy noise;
+  for (auto [seed, rf, sp] : {std::tuple{1, 126.0, 97.0}, {2, 130.0, 100.0}, {3, 134.0, 103.0}}) {
+    noise.add("RF", 200, 0.35, seed, rf);
+    noise.add("SP", 200, 0.0, seed, sp);
+  }
+  // the study: one seed per case at 500 kPa; the noise of the difference sqrt(2) x 3.536 = 5.0, margin
+  // max(2 % of 250, 2 x 5.0) = 10: +8 is within noise with the borrowed noise, and agrees on the 2 %
+  // tolerance alone without it
+  ReplicateStudy single;
+  single.add("RF", 500, 0.35, 1, 258.0);
+  single.add("SP", 500, 0.0, 1, 250.0);
+  auto find = [](const std::vector<study::TrendResult>& t) {
+    const auto it = std::find_if(t.begin(), t.end(),
+                                 [](const auto& r) { return r.statement == "RF raises peak q at 500 kPa"; });
+    REQUIRE(it != t.end());
+    return *it;
+  };
+  const auto alone = find(study::evaluate_trends(single.s));
+  CHECK(alone.verdict == study::Verdict::agrees);
+  CHECK(alone.rule.find("noise unknown") != std::string::npos);
+  const auto with = find(study::evaluate_trends(single.s, {}, study::NoiseSource{&noise.s, "sector"}));
+  INFO(with.evidence);
+  CHECK(with.verdict == study::Verdict::within_noise);
+  CHECK(with.evidence.find("noise 5") != std::string::npos);
+  CHECK(with.rule.find("noise s from sector") != std::string::npos);
+  const auto sd = study::pooled_sd(noise.s, {"peak_q_kPa", "residual_q_kPa"});
+  CHECK(sd[0] == Approx(std::sqrt(12.5)).epsilon(1e-14));
+  CHECK(std::isnan(sd[1]));  // no values of that metric in the source
+}
+
 TEST_CASE("csv reader: quoted fields, CRLF, key,value with commas", "[report]") {
   const auto recs = common::parse_csv("a,b,c\r\n1,\"x, \"\"y\"\"\",\n\n");
   REQUIRE(recs.size() == 2);
