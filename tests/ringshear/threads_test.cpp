@@ -2,13 +2,14 @@
 // bitwise identical on 1 and 2 OpenMP threads. The smoke cell with 1100 balls: above the 1024 balls
 // below which dem/world.cpp steps on one thread (kParallelMin), so the thread teams really split the
 // work; every phase cut short: both runs together take 35-48 s of CPU (55-75 s of wall time on a
-// loaded 2-core machine). Compared byte for byte: timeseries.csv (every sample column written to 17
-// significant digits), metrics.csv and profile.csv. The run is checked to be non-trivial (contacts, a loaded
-// servo, a sheared specimen), so the comparison can fail.
+// loaded 2-core machine). Compared bit for bit: every field of every sample and every metric in memory,
+// and byte for byte timeseries.csv, metrics.csv and profile.csv (which keep 10 significant digits). The run
+// is checked to be non-trivial (contacts, a loaded servo, a sheared specimen), so the comparison can fail.
 #include <omp.h>
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -88,6 +89,17 @@ TEST_CASE("ring-shear pipeline on 1100 balls: 1 and 2 threads give identical out
   CHECK(last.sigma_n_kPa > 5.0);  // the top platen carries load
   CHECK(last.q_kPa > 0.5);
 
+  // every double, bit for bit (the files below keep only 10 significant digits)
+  REQUIRE(one.series.size() == two.series.size());
+  for (std::size_t k = 0; k < one.series.size(); ++k) {
+    INFO("sample " << k);
+    CHECK(std::memcmp(&one.series[k], &two.series[k], sizeof(Sample)) == 0);
+  }
+  std::vector<double> m1, m2;
+  one.metrics.visit_fields([&](const char*, const double& v, const char*) { m1.push_back(v); });
+  two.metrics.visit_fields([&](const char*, const double& v, const char*) { m2.push_back(v); });
+  REQUIRE(m1.size() == m2.size());
+  CHECK(std::memcmp(m1.data(), m2.data(), m1.size() * sizeof(double)) == 0);
   for (const char* f : {"timeseries.csv", "metrics.csv", "profile.csv"}) {
     INFO(f);
     const std::string a = slurp(one.case_dir + "/" + f), b = slurp(two.case_dir + "/" + f);
