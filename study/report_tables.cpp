@@ -96,11 +96,12 @@ std::string replicate_table(const StudyData& s, const NoiseSource& noise) {
     if (std::none_of(sd.begin(), sd.end(), [](double v) { return std::isfinite(v); }))
       return "\nEvery case has one seed: the seed-to-seed noise is unknown, and the trend verdicts below "
              "rest on the tolerances alone.\n";
-    std::string o = "\nEvery case has one seed. The seed-to-seed noise is taken from the replicates of `" +
-                    noise.label +
-                    "`: the pooled sample standard deviation of each metric over its conditions with two or "
-                    "more seeds, sqrt(Σ(n−1)s²/Σ(n−1)). The trend verdicts below use it as the noise of each "
-                    "single case.\n\n";
+    std::string o =
+        "\nEvery case has one seed. The seed-to-seed noise is taken from the replicates of `" + noise.label +
+        "`: each case takes the sample standard deviation of the source's condition of the same "
+        "id (its seeds), or, where the source has none, the pooled one below (over its conditions "
+        "with two or more seeds, sqrt(Σ(n−1)s²/Σ(n−1))). The trend verdicts below use it as the "
+        "noise of each single case.\n\n";
     o += md_header(concat({"noise source"}, heads));
     std::vector<std::string> row{noise.label};
     for (double v : sd) row.push_back(fmt_num(v, 2));

@@ -251,14 +251,30 @@ class Evaluator {
 
   // a's quantity greater than b's (a_larger), or b's greater than a's.
   PairFn greater_fn(const Quantity& q, double tol, bool rel, bool a_larger) const {
-    const double psd = pooled_sd(q);
-    return [=](const Condition& a, const Condition& b) {
+    return [this, q, tol, rel, a_larger](const Condition& a, const Condition& b) {
       const Stat sa = stat_of(a, q), sb = stat_of(b, q);
-      return a_larger ? greater(a.id, sa, noise_of(sa, psd), b.id, sb, noise_of(sb, psd), tol, rel)
-                      : greater(b.id, sb, noise_of(sb, psd), a.id, sa, noise_of(sa, psd), tol, rel);
+      const double na = noise(a, sa, q), nb = noise(b, sb, q);
+      return a_larger ? greater(a.id, sa, na, b.id, sb, nb, tol, rel)
+                      : greater(b.id, sb, nb, a.id, sa, na, tol, rel);
     };
   }
-  double pooled(const Quantity& q) const { return pooled_sd(q); }
+
+  // The seed-to-seed sd that stands for a condition's own when it has one seed: the pooled sd of the
+  // study's replicates; without any, the sd of the noise source's condition of the same id (e.g. the
+  // sector's LR-200 for the full ring's LR-200) when it has two or more seeds, else the source's pooled sd.
+  double sd_for(const Condition& c, const Quantity& q) const {
+    if (!replicated_)
+      for (const auto& nc : noise_conds_)
+        if (nc.id == c.id) {
+          const Stat st = stat_of(nc, q);
+          if (st.n >= 2 && std::isfinite(st.sd)) return st.sd;
+        }
+    return pooled_sd(q);
+  }
+  // Noise of the mean of condition c (its statistics st of quantity q).
+  double noise(const Condition& c, const Stat& st, const Quantity& q) const {
+    return noise_of(st, sd_for(c, q));
+  }
 
   void pair(const std::string& finding, const std::string& statement, const std::string& rule, Factor f,
             const Scope& scope, const PairFn& fn, const std::string& needs) {
@@ -279,7 +295,6 @@ class Evaluator {
   void cn_loss_interaction(const std::string& statement) {
     std::vector<Check> checks;
     const Quantity cn = metric_q("residual_cn");
-    const double psd = pooled_sd(cn);
     const auto all = pairs(Factor::rate, [](const CaseData&) { return true; });
     for (const auto& [a, b] : all) {
       if (!a->first().rf || !b->first().rf) continue;
@@ -289,8 +304,8 @@ class Evaluator {
             signature(b->first(), Factor::rf) == signature(d->first(), Factor::rf)) {
           const Stat sa = stat_of(*a, cn), sb = stat_of(*b, cn), sc = stat_of(*c, cn), sd = stat_of(*d, cn);
           Stat with{sb.mean - sa.mean, kUnknown, 1}, without{sd.mean - sc.mean, kUnknown, 1};
-          const double nw = std::hypot(noise_of(sa, psd), noise_of(sb, psd)),
-                       nwo = std::hypot(noise_of(sc, psd), noise_of(sd, psd));
+          const double nw = std::hypot(noise(*a, sa, cn), noise(*b, sb, cn)),
+                       nwo = std::hypot(noise(*c, sc, cn), noise(*d, sd, cn));
           checks.push_back(greater(fmt::format("{}−{}", b->id, a->id), with, nw,
                                    fmt::format("{}−{}", d->id, c->id), without, nwo, t_.cn_abs, false));
         }
@@ -375,17 +390,17 @@ void finding1(Evaluator& e, const StudyData& s, const TrendTolerances& t) {
 void finding2(Evaluator& e, const TrendTolerances& t) {
   const std::string needs = "LR and HR cases otherwise alike";
   const Quantity peak = metric_q("peak_q_kPa");
-  const double peak_sd = e.pooled(peak);
   e.pair(
       "2", "Rate changes peak q little",
       fmt::format("|HR − LR| + 2 noise ≤ {:g} % of LR (agrees), |HR − LR| − 2 noise > {:g} % (disagrees)",
                   100.0 * t.rate_peak_rel, 100.0 * t.rate_peak_rel),
       Factor::rate, any(),
-      [tol = t.rate_peak_rel, peak, peak_sd](const Condition& a, const Condition& b) {
+      [&e, tol = t.rate_peak_rel, peak](const Condition& a, const Condition& b) {
         const Stat sa = stat_of(a, peak), sb = stat_of(b, peak);
-        Check c = greater(a.id, sa, noise_of(sa, peak_sd), b.id, sb, noise_of(sb, peak_sd), 0.0, true);
+        const double na = e.noise(a, sa, peak), nb = e.noise(b, sb, peak);
+        Check c = greater(a.id, sa, na, b.id, sb, nb, 0.0, true);
         if (c.outcome == Outcome::missing) return c;
-        const double noise = std::hypot(noise_of(sa, peak_sd), noise_of(sb, peak_sd));
+        const double noise = std::hypot(na, nb);
         const double e2 = std::isfinite(noise) ? kNoiseFactor * noise : 0.0;
         const double d = std::abs(sa.mean - sb.mean), lim = tol * std::abs(sb.mean);
         c.outcome = d + e2 <= lim  ? Outcome::agrees
@@ -407,7 +422,7 @@ void finding2(Evaluator& e, const TrendTolerances& t) {
         [&e, t, metric](const Condition& c) {
           const Quantity g = metric_q(metric);
           const Stat st = stat_of(c, g);
-          return within(c.id, "γ_peak", st, noise_of(st, e.pooled(g)), t.peak_gamma_lo, t.peak_gamma_hi);
+          return within(c.id, "γ_peak", st, e.noise(c, st, g), t.peak_gamma_lo, t.peak_gamma_hi);
         },
         "an LR case");
   }
@@ -439,7 +454,7 @@ void finding3(Evaluator& e, const TrendTolerances& t) {
       "3", "Specimens contract (final ε_v > 0)", fmt::format("final ε_v > {:g}", t.vol_abs), any(),
       [&e, t, eps](const Condition& c) {
         const Stat st = stat_of(c, eps);
-        Check k = within(c.id, "final ε_v", st, noise_of(st, e.pooled(eps)), t.vol_abs, 1e300);
+        Check k = within(c.id, "final ε_v", st, e.noise(c, st, eps), t.vol_abs, 1e300);
         k.text = st.n >= 2 ? value_text(c.id, st) : fmt::format("{} {}", c.id, fmt_num(st.mean));
         return k;
       },

@@ -47,9 +47,10 @@ struct TrendTolerances {
 };
 
 // Where the seed-to-seed noise comes from when every case of the study has one seed: another study of
-// replicates (e.g. the 60 degree sector's three packings per case for the full ring's single runs). Its
-// pooled standard deviation of each quantity (over its conditions with two or more seeds) stands for the
-// study's own. `label` names it in the rules (e.g. its directory).
+// replicates (e.g. the 60 degree sector's three packings per case for the full ring's single runs). A
+// condition takes the sample standard deviation of the source's condition of the same id, or, without
+// one, the source's pooled standard deviation of that quantity (over its conditions with two or more
+// seeds). `label` names it in the rules (e.g. its directory).
 struct NoiseSource {
   const StudyData* study = nullptr;
   std::string label;

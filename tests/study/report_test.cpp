@@ -392,34 +392,49 @@ TEST_CASE("trend verdicts: a seed-to-seed spread larger than the difference is w
 }
 
 TEST_CASE("trend verdicts of single runs with the noise of another study's replicates", "[report]") {
-  // the noise source: two conditions with three seeds each, s = 4 and 3: pooled s = 3.536 (as above)
+  // the noise source: three conditions of three seeds, s = 8 (RF), 3 (SP), 10 (X):
+  // pooled s = sqrt((2·64 + 2·9 + 2·100)/6) = 7.594
   ReplicateStudy noise;
-  for (auto [seed, rf, sp] : {std::tuple{1, 126.0, 97.0}, {2, 130.0, 100.0}, {3, 134.0, 103.0}}) {
+  for (auto [seed, rf, sp, x] :
+       {std::tuple{1, 122.0, 97.0, 90.0}, {2, 130.0, 100.0, 100.0}, {3, 138.0, 103.0, 110.0}}) {
     noise.add("RF", 200, 0.35, seed, rf);
     noise.add("SP", 200, 0.0, seed, sp);
+    noise.add("X", 300, 0.35, seed, x);
   }
-  // the study: one seed per case at 500 kPa; the noise of the difference sqrt(2) x 3.536 = 5.0, margin
-  // max(2 % of 250, 2 x 5.0) = 10: +8 is within noise with the borrowed noise, and agrees on the 2 %
-  // tolerance alone without it
-  ReplicateStudy single;
-  single.add("RF", 500, 0.35, 1, 258.0);
-  single.add("SP", 500, 0.0, 1, 250.0);
   auto find = [](const std::vector<study::TrendResult>& t) {
     const auto it = std::find_if(t.begin(), t.end(),
                                  [](const auto& r) { return r.statement == "RF raises peak q at 500 kPa"; });
     REQUIRE(it != t.end());
     return *it;
   };
-  const auto alone = find(study::evaluate_trends(single.s));
-  CHECK(alone.verdict == study::Verdict::agrees);
-  CHECK(alone.rule.find("noise unknown") != std::string::npos);
-  const auto with = find(study::evaluate_trends(single.s, {}, study::NoiseSource{&noise.s, "sector"}));
-  INFO(with.evidence);
-  CHECK(with.verdict == study::Verdict::within_noise);
-  CHECK(with.evidence.find("noise 5") != std::string::npos);
-  CHECK(with.rule.find("noise s from sector") != std::string::npos);
+  const study::NoiseSource source{&noise.s, "sector"};
+  SECTION("a condition of the same id: its own sd") {
+    // one seed per case; RF and SP take s 8 and 3 from the source's RF and SP: noise of the difference
+    // sqrt(8² + 3²) = 8.544, margin 17.09: +19 agrees
+    ReplicateStudy single;
+    single.add("RF", 500, 0.35, 1, 269.0);
+    single.add("SP", 500, 0.0, 1, 250.0);
+    const auto alone = find(study::evaluate_trends(single.s));
+    CHECK(alone.verdict == study::Verdict::agrees);
+    CHECK(alone.rule.find("noise unknown") != std::string::npos);
+    const auto with = find(study::evaluate_trends(single.s, {}, source));
+    INFO(with.evidence);
+    CHECK(with.verdict == study::Verdict::agrees);
+    CHECK(with.evidence.find("noise 8.5") != std::string::npos);
+    CHECK(with.rule.find("noise s from sector") != std::string::npos);
+  }
+  SECTION("no condition of that id: the source's pooled sd") {
+    // sqrt(2) x 7.594 = 10.74, margin 21.48: the same +19 is within noise
+    ReplicateStudy single;
+    single.add("RF-b", 500, 0.35, 1, 269.0);
+    single.add("SP-b", 500, 0.0, 1, 250.0);
+    const auto with = find(study::evaluate_trends(single.s, {}, source));
+    INFO(with.evidence);
+    CHECK(with.verdict == study::Verdict::within_noise);
+    CHECK(with.evidence.find("noise 11") != std::string::npos);
+  }
   const auto sd = study::pooled_sd(noise.s, {"peak_q_kPa", "residual_q_kPa"});
-  CHECK(sd[0] == Approx(std::sqrt(12.5)).epsilon(1e-14));
+  CHECK(sd[0] == Approx(std::sqrt(346.0 / 6.0)).epsilon(1e-14));
   CHECK(std::isnan(sd[1]));  // no values of that metric in the source
 }
 
