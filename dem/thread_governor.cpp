@@ -25,7 +25,7 @@ void ThreadGovernor::start(int max_threads) {
   steps_in_window_ = 0;
   window_s_ = 0.0;
   windows_since_probe_ = 0;
-  interval_ = kMinInterval;
+  interval_ = kFirstInterval;
   last_current_ = settled_ = 0.0;
 }
 

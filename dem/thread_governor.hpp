@@ -7,9 +7,10 @@
 // the thread that lost its core (on 2 cores, beside one other CPU-bound process, 2 threads measured
 // 4.7x slower than when idle, and 2.6x slower than 1 thread). So it times windows of steps, and every
 // so often times one window at another count (half or double the current one, within [1, max]); it
-// moves to that count when it was faster by a clear margin. It probes soon after the time per step at
-// the current count moves by a large factor (the machine got busier or quieter), and less and less
-// often (up to every kMaxInterval windows) while the current count keeps winning.
+// moves to that count when it was faster by a clear margin (the first probe after kFirstInterval
+// windows). It probes soon after the time per step at the current count moves by a large factor (the machine
+// got busier or quieter), and less and less often (up to every kMaxInterval windows) while the current count
+// keeps winning.
 //
 // The governor's state is about the machine, not the simulation: it is not checkpointed and not part of
 // the state hash.
@@ -24,6 +25,7 @@ namespace dem {
 class ThreadGovernor {
  public:
   static constexpr int kWindow = 64;        // steps per timing window
+  static constexpr int kFirstInterval = 4;  // windows before the first probe (a busy start costs little)
   static constexpr int kMinInterval = 16;   // windows between probes after a change
   static constexpr int kMaxInterval = 256;  // ... at most, while the current count keeps winning
   static constexpr double kSwitch = 0.9;    // a probe must be this much faster per step to win
@@ -67,7 +69,7 @@ class ThreadGovernor {
   int steps_in_window_ = 0;
   double window_s_ = 0.0;
   int windows_since_probe_ = 0;
-  int interval_ = kMinInterval;
+  int interval_ = kFirstInterval;
   double last_current_ = 0.0;  // time per step of the last normal window [s]
   double settled_ = 0.0;       // ... when the current count was last confirmed or chosen [s]
   std::int64_t switches_ = 0;

@@ -64,8 +64,8 @@ TEST_CASE("thread governor: beside a busy process it moves to 1 thread and loses
   g.set_adaptive(true);
   const double t = run(g, kSteps, busy);
   CHECK(g.switches() == 1);
-  // the first probe comes after kMinInterval windows at 2 threads
-  CHECK(g.steps_at(2) < (ThreadGovernor::kMinInterval + 12) * ThreadGovernor::kWindow);
+  // the first probe comes after kFirstInterval windows at 2 threads; later probes of 2 threads lose
+  CHECK(g.steps_at(2) < (ThreadGovernor::kFirstInterval + 12) * ThreadGovernor::kWindow);
   CHECK(t < 1.05 * kSteps * kBusy1);
   CHECK(g.team() == 1);
 }
