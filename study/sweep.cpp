@@ -90,6 +90,12 @@ Plan make_plan(const std::string& path, const Overrides& cli) {
   std::vector<AxisSpec> axes;
   Overrides common;
   std::vector<std::pair<std::string, Overrides>> explicit_cases;
+  struct VariantSpec {
+    std::string id;
+    Overrides set;
+    std::vector<std::pair<std::string, std::string>> where;  // axis key -> value text (value_key form)
+  };
+  std::vector<VariantSpec> variants;
   std::string mode = "grid";
   std::int64_t replicates = 1;
 
@@ -197,6 +203,51 @@ Plan make_plan(const std::string& path, const Overrides& cli) {
         explicit_cases.emplace_back(id, std::move(o));
       }
     }
+    if (sr.has("variant")) {
+      const toml::array* a = st->get("variant")->as_array();
+      sr.require(a != nullptr, "variant", "expected an array of tables [[sweep.variant]]");
+      for (std::size_t k = 0; k < a->size(); ++k) {
+        const toml::table* vt = a->get(k)->as_table();
+        sr.require(vt != nullptr, "variant", "expected an array of tables [[sweep.variant]]");
+        common::TableReader vr(*vt, path, "sweep.variant[" + std::to_string(k) + "]");
+        VariantSpec v;
+        v.id = vr.string("id", "");
+        vr.require(!v.id.empty(), "id", "missing: a variant needs an id (it ends the case ids: HR-200.<id>)");
+        const std::string why = common::name_problem(v.id);
+        vr.require(why.empty(), "id", "variant id " + why);
+        vr.require(v.id != "base", "id", "\"base\" names the cases without a variant; choose another id");
+        for (const VariantSpec& other : variants)
+          vr.require(other.id != v.id, "id", "variant id \"" + v.id + "\" is given twice");
+        vr.require(vr.has("set"), "set", "missing: the keys this variant changes, set = { key = value }");
+        auto t = vt->get("set")->as_table();
+        vr.require(t != nullptr && !t->empty(), "set",
+                   "expected a non-empty inline table { key = value, ... }");
+        v.set = read_set(*t);
+        for (const Override& o : v.set)
+          if (std::any_of(axes.begin(), axes.end(), [&](const AxisSpec& ax) { return ax.key == o.key; }))
+            throw InputError(
+                path, o.line, o.key,
+                "is a sweep axis; a variant changes other keys (to restrict it to some axis values, "
+                "use where = { key = value })");
+        if (vr.has("where")) {
+          auto w = vt->get("where")->as_table();
+          vr.require(w != nullptr, "where", "expected an inline table { axis key = value, ... }");
+          for (const auto& [wk, wv] : *w) {
+            const std::string key(wk.str());
+            const int line = static_cast<int>(wv.source().begin.line);
+            const bool is_axis =
+                std::any_of(axes.begin(), axes.end(), [&](const AxisSpec& ax) { return ax.key == key; });
+            if (!is_axis)
+              throw InputError(path, line, key,
+                               "a variant's where names sweep axes only (this is not one of [sweep.axes])");
+            v.where.emplace_back(key, value_key(toml_text(wv, path)));
+          }
+        }
+        vr.finish();
+        variants.push_back(std::move(v));
+      }
+      sr.require(!axes.empty(), "variant", "variants are crossed with the axes: give [sweep.axes] as well");
+    }
     sr.finish();
     if (mode == "zip")
       for (const AxisSpec& a : axes)
@@ -207,6 +258,7 @@ Plan make_plan(const std::string& path, const Overrides& cli) {
                                std::to_string(a.values.size()) + ")");
   }
   for (const AxisSpec& a : axes) plan.axes.push_back(a.key);
+  if (!variants.empty()) plan.axes.push_back(kVariantAxis);
   if (replicates > 1) plan.axes.push_back("case.seed");
 
   // the number of cases, before expanding anything (a 1e7-case grid would exhaust the memory)
@@ -219,7 +271,8 @@ Plan make_plan(const std::string& path, const Overrides& cli) {
         for (const AxisSpec& a : axes) n *= static_cast<double>(a.values.size());
       }
     }
-    n = (n + static_cast<double>(explicit_cases.size())) * static_cast<double>(replicates);
+    n = (n * static_cast<double>(1 + variants.size()) + static_cast<double>(explicit_cases.size())) *
+        static_cast<double>(replicates);
     const double limit = common::work_limits().cases;
     if (n > limit) {
       std::string shape;
@@ -257,6 +310,7 @@ Plan make_plan(const std::string& path, const Overrides& cli) {
 
   struct Raw {
     std::string id;
+    std::string variant;  // appended to an id built from the axis values
     Overrides o;
     std::vector<std::pair<std::string, std::string>> values;
   };
@@ -268,7 +322,25 @@ Plan make_plan(const std::string& path, const Overrides& cli) {
       r.o.push_back({axes[k].key, axes[k].values[c[k]], path, axes[k].line});
       r.values.emplace_back(axes[k].key, axes[k].values[c[k]]);
     }
+    // each variant that applies to this combination, after the combination itself (the variant's
+    // keys come last, so they win over sweep.set)
+    std::vector<Raw> crossed;
+    for (const VariantSpec& v : variants) {
+      const bool applies = std::all_of(v.where.begin(), v.where.end(), [&](const auto& w) {
+        for (std::size_t k = 0; k < axes.size(); ++k)
+          if (axes[k].key == w.first) return value_key(axes[k].values[c[k]]) == w.second;
+        return false;
+      });
+      if (!applies) continue;
+      Raw x = r;
+      x.variant = v.id;
+      x.o.insert(x.o.end(), v.set.begin(), v.set.end());
+      x.values.emplace_back(kVariantAxis, v.id);
+      crossed.push_back(std::move(x));
+    }
+    if (!variants.empty()) r.values.emplace_back(kVariantAxis, "base");
     raws.push_back(std::move(r));
+    for (Raw& x : crossed) raws.push_back(std::move(x));
   }
   for (auto& [id, o] : explicit_cases) {
     Raw r;
@@ -304,11 +376,13 @@ Plan make_plan(const std::string& path, const Overrides& cli) {
       } else {
         std::string id;
         for (const auto& [k, v] : r.values) {
+          if (k == kVariantAxis) continue;  // appended below
           const auto dot = k.rfind('.');
           id += (id.empty() ? "" : "_") + k.substr(dot + 1) + "-" + plain(v);
         }
         c.id = sanitize(id.empty() ? dem::ringshear::case_id(c.config) : id);
       }
+      if (!r.variant.empty()) c.id += "." + r.variant;
       if (replicates > 1) c.id += "-s" + std::to_string(c.config.seed);
       if (const std::string why = common::name_problem(c.id); !why.empty())
         throw InputError(path, axes.empty() ? 0 : axes.front().line, "sweep.axes",

@@ -13,6 +13,10 @@
 //   [[sweep.case]]                    # explicit cases (instead of, or besides, the axes)
 //   id = "dense"                      # optional
 //   set = { "specimen.cloud_solid_fraction" = 0.3 }
+//   [[sweep.variant]]                 # controlled experiments: every axis combination again with
+//   id = "slip"                       #   these keys changed (case id HR-200.slip); the plain cases
+//   set = { "contact.dashpot_mode" = "slip" }  # are variant "base" (the summary's "variant" column)
+//   where = { "contact.ball_ball.mu_r" = 0.35 } # optional: only the combinations with these values
 //
 // A file without a [sweep] table is a single case. Every case is resolved (read_config) while the plan
 // is made, so a typo in an axis key or a bad value fails before anything runs.
@@ -25,6 +29,9 @@
 #include "dem/ringshear/config_toml.hpp"
 
 namespace study {
+
+// The pseudo-axis of a study with [[sweep.variant]]s: "base" or the variant's id.
+inline constexpr const char* kVariantAxis = "variant";
 
 struct Case {
   std::string id;                       // paper nomenclature (LR-200-RF) or built from the axis values

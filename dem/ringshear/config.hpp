@@ -75,6 +75,11 @@ struct PreparationConfig {
   // The same for the deposition alone (the free fall, which has no rolling resistance): a calibration
   // that shares only the deposited packing and consolidates it at the trial friction sets these.
   std::optional<double> deposit_ball_ball_mu, deposit_ball_wall_mu;
+  // Rolling friction of the ball-ball contacts during the free fall, with the case's rolling model (unset:
+  // the free fall has none, as the paper prepares). Set to the case's mu_r, a rolling-resistance specimen
+  // is deposited with the rolling resistance it is sheared with (a looser bed): a controlled experiment
+  // on why RF specimens might contract more.
+  std::optional<double> deposit_ball_ball_mu_r;
 };
 
 struct ServoSettings {

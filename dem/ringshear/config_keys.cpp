@@ -4,6 +4,8 @@
 #include <optional>
 #include <string>
 
+#include "dem/common/enum_names.hpp"
+#include "dem/contact_params.hpp"
 #include "dem/hash.hpp"
 #include "dem/ringshear/config_schema.hpp"
 #include "dem/ringshear/config_toml.hpp"
@@ -31,8 +33,14 @@ std::string config_hash(const RingShearConfig& c) {
 }
 
 std::string deposit_key(const RingShearConfig& case_config) {
-  return hex_hash(kPreparationVersion +
-                  filtered_toml(deposit_view(case_config), [](Phase p) { return p == Phase::deposit; }));
+  const RingShearConfig v = deposit_view(case_config);
+  std::string text = filtered_toml(v, [](Phase p) { return p == Phase::deposit; });
+  // a free fall with rolling resistance also reads the rolling model (a field of the specimen phase);
+  // without it, the key is what it always was
+  if (v.preparation.deposit_ball_ball_mu_r)
+    text += "deposit_rolling_model = \"" +
+            std::string(common::name_of(kRollingModelNames, v.contact.rolling)) + "\"\n";
+  return hex_hash(kPreparationVersion + text);
 }
 
 std::string specimen_key(const RingShearConfig& case_config) {
@@ -69,6 +77,8 @@ RingShearConfig deposit_view(const RingShearConfig& c) {
   };
   take(v.preparation.deposit_ball_ball_mu, v.contact.ball_ball.mu);
   take(v.preparation.deposit_ball_wall_mu, v.contact.ball_wall.mu);
+  // kept set (it is the deposit key's only record of it): ensure_deposit reads it
+  if (v.preparation.deposit_ball_ball_mu_r) v.contact.ball_ball.mu_r = *v.preparation.deposit_ball_ball_mu_r;
   return v;
 }
 

@@ -126,6 +126,10 @@ void visit_fields(V& v, RingShearConfig& c) {
   v.optional_number("ball_wall_mu_r", c.preparation.ball_wall_mu_r, kNonNegative);
   v.optional_number("deposit_ball_ball_mu", c.preparation.deposit_ball_ball_mu, kNonNegative);
   v.optional_number("deposit_ball_wall_mu", c.preparation.deposit_ball_wall_mu, kNonNegative);
+  // (the deposit reads it as contact.ball_ball.mu_r, a field of a later phase: so it stays in the view and
+  // the deposit key, with the rolling model: see config_keys.cpp)
+  v.optional_number("deposit_ball_ball_mu_r", c.preparation.deposit_ball_ball_mu_r, kNonNegative,
+                    Phase::deposit);
 
   v.section("servo", Phase::specimen);
   v.number("gain_factor", c.servo.gain_factor, 1.0, Range{0.0, 1.0, true, false});

@@ -202,7 +202,7 @@ void ensure_deposit(const RingShearConfig& case_config, const std::string& cache
   World w;
   PrepReport rep;
   std::int64_t steps = 0;
-  configure_world(w, cfg, false);
+  configure_world(w, cfg, cfg.preparation.deposit_ball_ball_mu_r.has_value());  // the paper: no rolling
   const double z_hi = make_cloud(w, cfg);
   const double top_z0 = z_hi + cfg.cell.flange_height + cfg.specimen.diameter;
   build_cell(w, cfg.cell, top_z0, top_z0 + cfg.specimen.diameter);

@@ -47,6 +47,8 @@ bool deposit_depends_on(const std::string& k) {
       "preparation.ball_wall_mu",
       "preparation.deposit_ball_ball_mu",
       "preparation.deposit_ball_wall_mu",
+      // rolling friction in the free fall (unset in the base: the paper's deposit has none)
+      "preparation.deposit_ball_ball_mu_r",
   };
   if (keys.count(k)) return true;
   if (in_section(k, "cell") || in_section(k, "specimen")) return true;
@@ -146,4 +148,22 @@ TEST_CASE(
   CHECK(deposit_keys > 10);
   CHECK(specimen_keys > deposit_keys);
   CHECK(checked > specimen_keys);
+}
+
+TEST_CASE("a free fall with rolling resistance also reads the rolling model and its mu_r",
+          "[ringshear][cache]") {
+  const RingShearConfig plain = read_config(kBase);
+  const RingShearConfig rr = read_config(kBase, {{"preparation.deposit_ball_ball_mu_r", "0.35"}});
+  // without it, the deposit reads neither
+  CHECK(deposit_key(read_config(kBase, {{"contact.rolling_model", "\"none\""}})) == deposit_key(plain));
+  CHECK(deposit_key(read_config(kBase, {{"contact.ball_ball.mu_r", "0.2"}})) == deposit_key(plain));
+  // with it, it reads the rolling model (a field of the specimen phase) but not the case's own mu_r
+  CHECK(deposit_key(rr) != deposit_key(plain));
+  CHECK(deposit_key(read_config(kBase, {{"preparation.deposit_ball_ball_mu_r", "0.35"},
+                                        {"contact.rolling_model", "\"none\""}})) != deposit_key(rr));
+  CHECK(deposit_key(read_config(kBase, {{"preparation.deposit_ball_ball_mu_r", "0.35"},
+                                        {"contact.ball_ball.mu_r", "0.2"}})) == deposit_key(rr));
+  // and the deposit runs at its value
+  CHECK(deposit_view(rr).contact.ball_ball.mu_r == 0.35);
+  CHECK(deposit_view(plain).contact.ball_ball.mu_r == plain.contact.ball_ball.mu_r);
 }

@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "dem/common/toml_input.hpp"
 
@@ -110,6 +111,17 @@ TEST_CASE("sweep errors name the file, line and key before anything runs", "[stu
       {"[sweep]\nbase = \"nothere.toml\"\n", 2, "sweep.base", "no such file"},
       {"[sweep]\nbase = \"base.toml\"\nmodee = \"grid\"\n", 3, "sweep.modee", "did you mean 'sweep.mode'"},
       {"[sweep]\nbase = \"base.toml\"\n[loading]\nnormal_stress_kPa = 3\n", 3, "loading", "only [sweep]"},
+      // a variant may not change an axis, nor restrict itself by a key that is not one
+      {"[sweep]\nbase = \"base.toml\"\n[sweep.axes]\n\"contact.ball_ball.mu_r\" = [0.0, 0.35]\n"
+       "[[sweep.variant]]\nid = \"v\"\nset = { \"contact.ball_ball.mu_r\" = 0.2 }\n",
+       7, "contact.ball_ball.mu_r", "is a sweep axis"},
+      {"[sweep]\nbase = \"base.toml\"\n[sweep.axes]\n\"contact.ball_ball.mu_r\" = [0.0, 0.35]\n"
+       "[[sweep.variant]]\nid = \"v\"\nset = { \"contact.ball_ball.mu\" = 0.2 }\n"
+       "where = { \"contact.ball_ball.mu\" = 0.5 }\n",
+       8, "contact.ball_ball.mu", "sweep axes only"},
+      {"[sweep]\nbase = \"base.toml\"\n[sweep.axes]\n\"contact.ball_ball.mu_r\" = [0.0]\n"
+       "[[sweep.variant]]\nid = \"base\"\nset = { \"contact.ball_ball.mu\" = 0.2 }\n",
+       6, "sweep.variant[0].id", "names the cases without a variant"},
   };
   int k = 0;
   for (const Bad& b : bad) {
@@ -126,4 +138,58 @@ TEST_CASE("sweep errors name the file, line and key before anything runs", "[stu
       CHECK(std::string(e.what()).find(b.contains) != std::string::npos);
     }
   }
+}
+
+TEST_CASE("variants: every axis combination again with some keys changed, optionally where axes match",
+          "[study][sweep]") {
+  const auto p = study::make_plan(write("variants.toml", R"([sweep]
+base = "base.toml"
+[sweep.set]
+"loading.normal_stress_kPa" = 200
+[sweep.axes]
+"loading.shear_rate_deg_per_s" = [52.8, 5.28]
+"contact.ball_ball.mu_r" = [0.0, 0.35]
+[[sweep.variant]]
+id = "slip"
+set = { "contact.dashpot_mode" = "slip" }
+[[sweep.variant]]
+id = "rr"
+set = { "preparation.deposit_ball_ball_mu_r" = 0.35 }
+where = { "contact.ball_ball.mu_r" = 0.35 }
+)"));
+  // 4 combinations x (base + slip) + rr on the 2 with mu_r 0.35
+  REQUIRE(p.cases.size() == 10u);
+  CHECK(p.axes.back() == study::kVariantAxis);
+  std::map<std::string, const study::Case*> by_id;
+  for (const auto& c : p.cases) by_id[c.id] = &c;
+  for (const char* id : {"HR-200", "HR-200.slip", "HR-200-RF", "HR-200-RF.slip", "HR-200-RF.rr", "LR-200",
+                         "LR-200.slip", "LR-200-RF", "LR-200-RF.slip", "LR-200-RF.rr"})
+    CHECK(by_id.count(id) == 1);
+  auto variant_of = [](const study::Case& c) {
+    for (const auto& [k, v] : c.axis_values)
+      if (k == study::kVariantAxis) return v;
+    return std::string("(none)");
+  };
+  CHECK(variant_of(*by_id["HR-200"]) == "base");
+  CHECK(variant_of(*by_id["LR-200-RF.rr"]) == "rr");
+  // the variant's keys on top of the combination's, nothing else changed
+  const auto& slip = by_id["LR-200-RF.slip"]->config;
+  CHECK(slip.contact.dashpot_mode == dem::DashpotMode::slip);
+  CHECK(slip.contact.ball_ball.mu_r == 0.35);
+  CHECK(slip.loading.shear_rate == 5.28);
+  CHECK(by_id["LR-200-RF"]->config.contact.dashpot_mode == dem::DashpotMode::full);
+  CHECK(by_id["LR-200-RF.rr"]->config.preparation.deposit_ball_ball_mu_r == 0.35);
+  CHECK(!by_id["LR-200-RF"]->config.preparation.deposit_ball_ball_mu_r);
+  // a base case is the same case as without variants (same configuration hash)
+  const auto plain = study::make_plan(write("novariants.toml", R"([sweep]
+base = "base.toml"
+[sweep.set]
+"loading.normal_stress_kPa" = 200
+[sweep.axes]
+"loading.shear_rate_deg_per_s" = [52.8]
+"contact.ball_ball.mu_r" = [0.35]
+)"));
+  REQUIRE(plain.cases.size() == 1u);
+  CHECK(plain.cases[0].config_hash == by_id["HR-200-RF"]->config_hash);
+  CHECK(plain.cases[0].config_hash != by_id["HR-200-RF.slip"]->config_hash);
 }
