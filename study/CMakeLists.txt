@@ -4,7 +4,7 @@ target_link_libraries(study_cli PRIVATE ringshear CLI11::CLI11 ringshear_warning
 
 # The study report (Markdown + gnuplot SVG figures) from a study directory.
 add_library(study_lib STATIC report_data.cpp trends.cpp plots.cpp report_figures.cpp
-                             report_tables.cpp report_sector.cpp report.cpp)
+                             report_tables.cpp report_sector.cpp report_variants.cpp report.cpp)
 target_include_directories(study_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(study_lib PUBLIC common dem ringshear fmt::fmt PRIVATE tomlplusplus::tomlplusplus ringshear_warnings)
 

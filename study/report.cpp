@@ -96,7 +96,11 @@ void write_study_report(const std::string& study_dir, const std::string& report_
 void write_study_report(const std::string& study_dir, const std::string& report_path,
                         const ReportOptions& options, std::string* warnings) {
   std::vector<std::string> warn;
-  const StudyData s = load_study(study_dir, warn);
+  const StudyData all = load_study(study_dir, warn);
+  // with [[sweep.variant]]s, sections 2-8 show the base cases (the study as the paper ran it) and the
+  // variants get their own section
+  const bool variants = has_variant_axis(all);
+  const StudyData s = variants ? base_cases(all) : all;
   const fs::path report(report_path);
   const fs::path parent = report.parent_path();
   const std::string stem = report.stem().string();
@@ -111,16 +115,24 @@ void write_study_report(const std::string& study_dir, const std::string& report_
     for (const auto& w : nwarn) warn.push_back("noise source " + options.noise_from + ": " + w);
     noise = {&noise_study, options.noise_from};
   }
-  std::string md = section_study(s, study_dir, options.noise_from);
+  std::string md = section_study(all, study_dir, options.noise_from);
+  if (variants)
+    md +=
+        "Sections 2–8 show the base cases only (variant `base`); the variants, one factor changed at a "
+        "time, are compared with them in the section \"Controlled experiments\".\n\n";
   md += section_fig3(ctx);
   md += section_fig4(ctx);
   md += section_tau(ctx);
   md += section_profiles(ctx);
-  md += section_metrics(s, noise);
+  md += section_metrics(all, noise);
   md += section_inertial(s);
   md += section_trends(s, noise);
-  md += section_provenance(s);
+  md += section_provenance(all);
   if (has_sector_axis(s)) md += section_sector(s);
+  if (variants)
+    md += section_variants(
+        Context{all, plotter, warn}, noise,
+        has_sector_axis(s) ? "## 11. Controlled experiments" : "## 10. Controlled experiments");
   md += section_warnings(warn);
   common::write_file_atomic(report_path, md);
   if (warnings)

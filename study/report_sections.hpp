@@ -26,6 +26,10 @@ std::string section_trends(const StudyData& s, const NoiseSource& noise = {});  
 std::string section_provenance(const StudyData& s);                              // 9
 bool has_sector_axis(const StudyData& s);                                        // a cell.sector_deg axis
 std::string section_sector(const StudyData& s);  // 10 (only with a sector axis)
+bool has_variant_axis(const StudyData& s);       // [[sweep.variant]]s: a "variant" axis
+StudyData base_cases(const StudyData& s);        // the cases of variant "base" (all without variants)
+// 10 or 11 (only with variants): the controlled experiments against the base cases
+std::string section_variants(const Context& c, const NoiseSource& noise, const std::string& heading);
 
 // Markdown helpers.
 std::string md_cell(const std::string& s);  // '|' escaped, newlines flattened

@@ -452,3 +452,117 @@ TEST_CASE("csv reader: quoted fields, CRLF, key,value with commas", "[report]") 
   CHECK(kv.get("status") == "failed");
   fs::remove(p);
 }
+
+namespace {
+// A study with [[sweep.variant]]s: the four 200 kPa cases (RF contracting less than the ideal spheres,
+// as in the full-scale runs), variant "rr" of the RF cases only (where mu_r = 0.35) that makes them
+// contract more, and variant "same" of every case that changes nothing the trends see.
+fs::path make_variant_study(const fs::path& root) {
+  const std::vector<Shape> shapes{
+      {"HR-200", 52.8, 200, 0.0, 125, 0.03, 124, 0.012, 2, 0.44, 4.4, 0.04},
+      {"HR-200-RF", 52.8, 200, 0.35, 160, 0.03, 150, 0.004, 2, 0.46, 4.0, 0.04},
+      {"LR-200", 5.28, 200, 0.0, 120, 0.01, 110, 0.015, 1, 0.44, 4.3, 0.02},
+      {"LR-200-RF", 5.28, 200, 0.35, 150, 0.01, 100, 0.005, 1, 0.46, 4.0, 0.02},
+      {"HR-200-RF.rr", 52.8, 200, 0.35, 160, 0.03, 150, 0.020, 2, 0.46, 4.0, 0.04},
+      {"LR-200-RF.rr", 5.28, 200, 0.35, 150, 0.01, 100, 0.025, 1, 0.46, 4.0, 0.02},
+      {"HR-200.same", 52.8, 200, 0.0, 125, 0.03, 124, 0.012, 2, 0.44, 4.4, 0.04},
+      {"HR-200-RF.same", 52.8, 200, 0.35, 160, 0.03, 150, 0.004, 2, 0.46, 4.0, 0.04},
+      {"LR-200.same", 5.28, 200, 0.0, 120, 0.01, 110, 0.015, 1, 0.44, 4.3, 0.02},
+      {"LR-200-RF.same", 5.28, 200, 0.35, 150, 0.01, 100, 0.005, 1, 0.46, 4.0, 0.02}};
+  const std::vector<std::string> variant{"base", "base", "base", "base", "rr",
+                                         "rr",   "same", "same", "same", "same"};
+  const fs::path dir = root / "runs" / "variants";
+  fs::remove_all(root);
+  fs::create_directories(dir);
+  const auto& names = dem::ringshear::metric_names();
+  std::string summary =
+      "case_id,status,reason,loading.shear_rate_deg_per_s,loading.normal_stress_kPa,contact.ball_ball.mu_r,"
+      "variant";
+  for (const auto& n : names) summary += "," + n;
+  summary += ",wall_s,config_hash,specimen_key,seed,dt_s,threads,commit\n";
+  for (std::size_t k = 0; k < shapes.size(); ++k) {
+    const Shape& s = shapes[k];
+    const std::string& v = variant[k];
+    const fs::path cd = dir / s.id;
+    fs::create_directories(cd);
+    std::string row = s.id + ",complete,," + num(s.rate) + "," + num(s.sigma) + "," + num(s.mu_r) + "," + v;
+    put(cd / "status.csv", status_csv(s, "complete", ""));
+    put(cd / "config.toml", config_toml(s) + (v == "rr"     ? "[preparation]\ndeposit_ball_ball_mu_r = 0.35\n"
+                                              : v == "same" ? "[numerics]\nskin_factor = 0.25\n"
+                                                            : ""));
+    const auto ts = series(s);
+    const auto m = dem::ringshear::compute_metrics(ts, 0.05);
+    m.visit_fields([&](const char*, const double& x, const char*) { row += "," + num(x); });
+    put(cd / "timeseries.csv", dem::ringshear::series_csv(ts));
+    put(cd / "metrics.csv", dem::ringshear::metrics_csv(m));
+    put(cd / "profile.csv", profile_csv(s));
+    summary += row + ",42.5,hash-" + s.id + ",spec,1,1.5e-06,2,abc123\n";
+  }
+  put(dir / "summary.csv", summary);
+  put(dir / "study.csv",
+      "key,value\nname,variants\nsweep_file,sweeps/variants.toml\ncommit,abc123\ncases,10\n"
+      "axes,loading.shear_rate_deg_per_s;loading.normal_stress_kPa;contact.ball_ball.mu_r;variant\n");
+  return dir;
+}
+
+// The cells of the last Markdown table row that starts with `first_cells` (the controlled experiments
+// come after the trend table of section 8, whose rows start alike).
+std::vector<std::string> row_with(const std::string& report, const std::string& first_cells) {
+  std::istringstream in(report);
+  std::string line;
+  std::vector<std::string> last;
+  while (std::getline(in, line)) {
+    if (line.rfind(first_cells, 0) != 0) continue;
+    std::vector<std::string> cells;
+    std::size_t pos = 1;
+    while (pos < line.size()) {
+      const std::size_t next = line.find(" |", pos);
+      if (next == std::string::npos) break;
+      cells.push_back(line.substr(pos + 1, next - pos - 1));
+      pos = next + 2;
+    }
+    last = cells;
+  }
+  return last;
+}
+}  // namespace
+
+TEST_CASE("study report with variants: the base cases in the trends, each variant against them", "[report]") {
+  ::setenv("RINGSHEAR_NO_GNUPLOT", "1", 1);
+  const fs::path root = temp_root("variants");
+  const fs::path dir = make_variant_study(root);
+  const fs::path report = root / "reports" / "variants.md";
+  std::string warnings;
+  study::write_study_report(dir.string(), report.string(), &warnings);
+  ::unsetenv("RINGSHEAR_NO_GNUPLOT");
+  const std::string md = slurp(report);
+  REQUIRE(md.find("\n## 10. Controlled experiments\n") != std::string::npos);
+  // section 8 judges the base cases: RF contracts less there
+  CHECK(verdict(md, "RF contracts more") == "disagrees");
+  // what each variant changes, read from the config files
+  const auto rr = row_with(md, "| `rr` | `");
+  REQUIRE(rr.size() == 3);
+  CHECK(rr[1].find("`preparation.deposit_ball_ball_mu_r` = 0.35 (unset in base)") != std::string::npos);
+  CHECK(rr[2] == "HR-200-RF, LR-200-RF");
+  CHECK(row_with(md, "| `same` | `")[1].find("`numerics.skin_factor` = 0.25") != std::string::npos);
+  // the verdicts per variant: rr (RF cases changed, the ideal spheres from the base) reproduces the finding
+  const auto v = row_with(md, "| 3 | RF contracts more |");
+  REQUIRE(v.size() == 5);  // finding, statement, base, rr, same
+  CHECK(v[2] == "disagrees");
+  CHECK(v[3] == "**agrees**");
+  CHECK(v[4] == "disagrees");
+  CHECK(md.find("- 3 *RF contracts more*: base disagrees. Reproduced only with `rr` (agrees).") !=
+        std::string::npos);
+  // a finding the base reproduces and no variant changes
+  CHECK(md.find("*RF raises peak q at 200 kPa*: base agrees. Reproduced under every tested factor.") !=
+        std::string::npos);
+  // the final eps_v per condition: rr's value and its difference from the base; the ideal spheres (not
+  // in rr) marked as the base's; without replicates nothing is bold
+  const auto eps = row_with(md, "| `rr` | (base) |");
+  REQUIRE(eps.size() == 5);  // variant, HR-200, HR-200-RF, LR-200, LR-200-RF
+  CHECK(eps[3] == "(base)");
+  CHECK(eps[2].rfind("0.02 (+0.016", 0) == 0);
+  CHECK(md.find("**0.0") == std::string::npos);
+  if (std::getenv("KEEP_REPORT")) std::ofstream("/tmp/variants_report.md") << md;
+  fs::remove_all(root);
+}
