@@ -47,6 +47,7 @@ int main(int argc, char** argv) {
   double max_seconds = -1, xtol = -1, step = -1, fd = -1, ei_stop = -1;
   bool dry = false, quiet = false;
   std::string packing;
+  std::vector<std::string> cases;
   study::RunOptions ro;
   app.add_option("--target", targets, "targets CSV (format: targets/README.md)")
       ->check(cli_checks::existing_file());
@@ -89,6 +90,10 @@ int main(int argc, char** argv) {
       ->check(cli_checks::at_least(0));
   app.add_option("--morris-trajectories", trajectories, "Morris trajectories (default 10)")
       ->check(cli_checks::at_least(2));
+  app.add_option(
+         "--cases", cases,
+         "fit only these target cases, by label (comma-separated, e.g. HR-200-SP,HR-200-RF; default all)")
+      ->delimiter(',');
   app.add_option("--packing", packing,
                  "what every parameter set shares: specimen (default; the friction switches when shear "
                  "starts), deposit (consolidated at its own friction) or own (nothing)");
@@ -184,10 +189,25 @@ int main(int argc, char** argv) {
     if (app.count("--restarts")) s.restarts = restarts;
     if (app.count("--morris-trajectories")) s.morris_trajectories = trajectories;
     if (!packing.empty()) s.packing = calib::packing_named(packing, "command line --packing");
+    if (!cases.empty()) {
+      s.cases = cases;
+      s.cases_origin = "command line --cases";
+      s.cases_line = 0;
+    }
     calib::finish_settings(s);
     if (const std::string why = dem::ringshear::empty_case_file_problem(s.base_file); !why.empty())
       throw common::InputError(s.base_file, 0, "", why);
-    calib::TargetSet ts = calib::read_targets(s.targets_file);  // before anything runs
+    std::vector<std::string> left_out;
+    const calib::TargetSet ts =
+        calib::select_cases(calib::read_targets(s.targets_file), s.cases, s.cases_origin, s.cases_line,
+                            &left_out);  // before anything runs
+    std::string selection_note;
+    if (!left_out.empty()) {
+      std::string fitted, left;
+      for (const auto& c : ts.cases()) fitted += (fitted.empty() ? "" : ", ") + c.label();
+      for (const auto& c : left_out) left += (left.empty() ? "" : ", ") + c;
+      selection_note = "fitted the targets of " + fitted + " only (cases = ...); left out of J: " + left;
+    }
 
     bool mpi = false;
     int rank = 0;
@@ -226,6 +246,7 @@ int main(int argc, char** argv) {
       for (const auto& f : fs.free)
         std::printf("  free %-24s [%g, %g] start %g\n", f.key.c_str(), f.lo, f.hi, f.start);
       for (const auto& n : ev.notes()) std::printf("  note: %s\n", n.c_str());
+      if (!selection_note.empty()) std::printf("  note: %s\n", selection_note.c_str());
       std::printf(
           "  optimiser %s, at most %d evaluations, xtol %g of each range, first step %g; sensitivity %s\n",
           fs.optimizer.algorithm.c_str(), fs.optimizer.max_evaluations, fs.xtol, fs.initial_step,
@@ -265,6 +286,7 @@ int main(int argc, char** argv) {
           calib::to_string(fs.packing) + "\n";
       for (const auto& o : fs.set) meta += "set," + csv_cell(o.key + "=" + o.value) + "\n";
       for (const auto& n : ev.notes()) meta += "note," + csv_cell(n) + "\n";
+      if (!selection_note.empty()) meta += "note," + csv_cell(selection_note) + "\n";
       common::write_file_atomic(fs.out_dir + "/calibration.csv", meta);
     }
     const calib::CalibrationResult r = calib::run_calibration(ev);

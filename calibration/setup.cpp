@@ -132,6 +132,19 @@ void read_settings_file(const std::string& path, Settings& s) {
   s.surrogate.initial_points = static_cast<int>(cal->integer("initial_points", s.surrogate.initial_points));
   s.surrogate.batch = static_cast<int>(cal->integer("batch", s.surrogate.batch));
   s.surrogate.ei_stop = cal->number("ei_stop", s.surrogate.ei_stop);
+  if (cal->has("cases")) {
+    const toml::array* a = root["calibration"]["cases"].as_array();
+    cal->require(a != nullptr && !a->empty(), "cases",
+                 "expected a non-empty list of case labels, e.g. [\"HR-200-RF\"]");
+    s.cases.clear();
+    for (const auto& e : *a) {
+      const auto v = e.value<std::string>();
+      cal->require(v.has_value(), "cases", "expected strings (case labels such as \"HR-200-RF\")");
+      s.cases.push_back(*v);
+    }
+    s.cases_origin = path;
+    s.cases_line = cal->line_of("cases");
+  }
   if (auto set = cal->table("set")) {
     for (const auto& [k, node] : *root["calibration"]["set"].as_table()) {
       const std::string key(k.str());

@@ -13,6 +13,7 @@
 //   xtol = 0.01                           # stop when steps are below this fraction of every range
 //   initial_step = 0.25                   # first step, as a fraction of every range
 //   sensitivity = "local"                 # local | morris | none
+//   cases = ["HR-200-SP", "HR-200-RF"]   # fit these target cases only (default: all)
 //   [calibration.set]                     # applied to every case
 //   "loading.shear_strain_max" = 0.1
 //   [[calibration.free]]
@@ -96,6 +97,12 @@ struct Settings {
   int restarts = 2;      // local restarts when a central-difference point beats the optimum
   int morris_trajectories = 10;
   int morris_levels = 4;
+  // The target cases fitted, by label (HR-200-RF; empty: every case of the targets file). The others are
+  // left out of J and listed in the report: e.g. the low-rate cases, which cost ten times the steps and
+  // say little about friction that the high-rate ones do not (the rate moves peak q by about 1 %).
+  std::vector<std::string> cases;
+  std::string cases_origin;  // where `cases` was given (for errors)
+  int cases_line = 0;
   std::string name;     // calibration name (default: the targets file's stem)
   std::string out_dir;  // default runs/calibration-<name>
   std::string report_dir = "reports";

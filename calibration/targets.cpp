@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <set>
 
 #include "dem/common/enum_names.hpp"
 #include "dem/common/toml_input.hpp"
@@ -43,6 +44,32 @@ std::string to_string(SpecimenKind k) {
 std::string TargetCase::label() const {
   return dem::ringshear::paper_label(shear_rate_deg_per_s, normal_stress_kPa, false) + "-" +
          to_string(specimen);
+}
+
+TargetSet select_cases(const TargetSet& all, const std::vector<std::string>& labels,
+                       const std::string& origin, int line, std::vector<std::string>* left_out) {
+  if (left_out) left_out->clear();
+  if (labels.empty()) return all;
+  std::string available;
+  for (const auto& c : all.cases()) available += (available.empty() ? "" : ", ") + c.label();
+  std::set<std::string> wanted;
+  for (const auto& l : labels) {
+    if (!wanted.insert(l).second)
+      throw common::InputError(origin, line, "cases", "case " + l + " is given twice");
+    bool found = false;
+    for (const auto& c : all.cases()) found = found || c.label() == l;
+    if (!found)
+      throw common::InputError(origin, line, "cases",
+                               "no target case " + l + " in " + all.file + " (its cases: " + available + ")");
+  }
+  TargetSet out;
+  out.file = all.file;
+  for (const Target& t : all.targets)
+    if (wanted.count(t.c.label())) out.targets.push_back(t);
+  if (left_out)
+    for (const auto& c : all.cases())
+      if (!wanted.count(c.label())) left_out->push_back(c.label());
+  return out;
 }
 
 std::vector<TargetCase> TargetSet::cases() const {

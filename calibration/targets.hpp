@@ -53,6 +53,12 @@ struct TargetSet {
 // Throws common::InputError (file, line, column, reason) on a malformed file.
 TargetSet read_targets(const std::string& path);
 
+// The targets of the cases named by `labels` (TargetCase::label(), e.g. "HR-200-RF"); all of them when
+// `labels` is empty. `left_out` gets the labels of the other cases. A label that names no case of the
+// file, or a label given twice, throws common::InputError(origin, line, "cases", ...) listing the cases.
+TargetSet select_cases(const TargetSet& all, const std::vector<std::string>& labels,
+                       const std::string& origin, int line, std::vector<std::string>* left_out = nullptr);
+
 // Metric names a target may use (the case metrics plus aliases), and the canonical name of one ("" if
 // unknown).
 std::vector<std::string> target_metric_names();

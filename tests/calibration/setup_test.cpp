@@ -83,6 +83,7 @@ TEST_CASE("a calibration TOML file", "[calibration][setup]") {
                                       "base = \"b.toml\"\n"
                                       "max_evaluations = 12\n"
                                       "packing = \"specimen\"\n"
+                                      "cases = [\"HR-200-SP\", \"HR-200-RF\"]\n"
                                       "[calibration.set]\n"
                                       "\"loading.shear_strain_max\" = 0.1\n"
                                       "[[calibration.free]]\n"
@@ -99,10 +100,12 @@ TEST_CASE("a calibration TOML file", "[calibration][setup]") {
   REQUIRE(s.set.size() == 1);
   CHECK(s.set[0].key == "loading.shear_strain_max");
   CHECK(s.set[0].value == "0.1");
-  CHECK(s.set[0].line == 7);
+  CHECK(s.set[0].line == 8);
   REQUIRE(s.free.size() == 1);
   CHECK(s.free[0].lo == 0.3);
-  CHECK(s.free[0].line == 9);
+  CHECK(s.free[0].line == 10);
+  CHECK(s.cases == std::vector<std::string>{"HR-200-SP", "HR-200-RF"});
+  CHECK(s.cases_line == 6);
 
   const std::string typo =
       write_file("typo.toml", "[calibration]\ntargets = \"t.csv\"\nmax_evaluation = 12\n");

@@ -47,6 +47,40 @@ TEST_CASE("a targets file reads back row by row", "[calibration][targets]") {
   CHECK(set.cases().size() == 2);
 }
 
+TEST_CASE("select_cases: the targets of the named cases, the others listed, bad labels are errors",
+          "[calibration][targets]") {
+  const std::string path = write_file("four.csv", std::string(kHeader) +
+                                                      "200,52.8,RF,peak_q_kPa,95.1,4.8,\n"
+                                                      "200,5.28,RF,peak_q_kPa,96.0,4.8,\n"
+                                                      "200,52.8,SP,peak_q_kPa,70.0,3.0,\n"
+                                                      "200,52.8,RF,residual_q_kPa,90.0,4.0,\n");
+  const auto all = calib::read_targets(path);
+  REQUIRE(all.cases().size() == 3);
+  std::vector<std::string> left;
+  const auto hr = calib::select_cases(all, {"HR-200-RF", "HR-200-SP"}, "cal.toml", 4, &left);
+  REQUIRE(hr.targets.size() == 3);  // both HR-200-RF rows and the SP one, in file order
+  CHECK(hr.targets[0].line == 2);
+  CHECK(hr.targets[1].line == 4);
+  CHECK(hr.targets[2].line == 5);
+  CHECK(left == std::vector<std::string>{"LR-200-RF"});
+  CHECK(calib::select_cases(all, {}, "x", 0, &left).targets.size() == 4);
+  CHECK(left.empty());
+  for (const auto& [labels, why] :
+       {std::pair{std::vector<std::string>{"HR-500-RF"}, "(its cases: HR-200-RF, LR-200-RF, HR-200-SP)"},
+        std::pair{std::vector<std::string>{"HR-200-RF", "HR-200-RF"}, "given twice"}}) {
+    try {
+      (void)calib::select_cases(all, labels, "cal.toml", 4);
+      FAIL("accepted");
+    } catch (const common::InputError& e) {
+      INFO(e.what());
+      CHECK(e.file == "cal.toml");
+      CHECK(e.line == 4);
+      CHECK(e.key == "cases");
+      CHECK(std::string(e.what()).find(why) != std::string::npos);
+    }
+  }
+}
+
 TEST_CASE("weight instead of sigma: sigma = 1/sqrt(weight)", "[calibration][targets]") {
   const std::string path = write_file("weight.csv",
                                       "normal_stress_kPa,shear_rate_deg_per_s,specimen,metric,value,weight\n"
