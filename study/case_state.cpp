@@ -1,12 +1,10 @@
 #include "study/case_state.hpp"
 
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <optional>
 #include <sstream>
 
-#include "dem/hash.hpp"
 #include "dem/ringshear/case_record.hpp"
 
 namespace study {
@@ -14,9 +12,7 @@ namespace study {
 namespace fs = std::filesystem;
 
 std::string checksum_hex(const std::string& text) {
-  char b[17];
-  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(dem::fnv1a(text)));
-  return b;
+  return dem::ringshear::result_checksum(text);
 }
 
 namespace {

@@ -18,7 +18,7 @@ enum class CaseState {
 CaseState case_state(const std::string& case_dir, const std::string& config_hash, std::string* why,
                      bool verify_series = true);
 
-// Hex FNV-1a of a text, as stored in status.csv.
+// Hex FNV-1a of a text, as stored in status.csv (dem::ringshear::result_checksum).
 std::string checksum_hex(const std::string& text);
 
 }  // namespace study

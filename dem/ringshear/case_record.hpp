@@ -1,12 +1,15 @@
 // A case directory of the ring-shear test, the one place that knows its file names and the fields of its
-// status.csv. `study run`, `calibrate` and both reports read and write a case through this module.
+// status.csv. `study run`, `calibrate` and both reports read and write a case through this module: a whole
+// case as a CaseRecord (read_case_dir, write_case_dir), or its status or metrics alone.
 //
 //   <dir>/config.toml             the resolved configuration (to_toml)
 //   <dir>/status.csv              CaseStatus, key,value (one row per field, in the order of visit_fields)
 //   <dir>/metrics.csv             metrics_csv (dem/ringshear/metrics.hpp), written last: a case is complete
 //                                 only once it exists and status.csv says so
-//   <dir>/timeseries.csv          series_csv; timeseries.partial.csv for a failed shear
-//   <dir>/profile.csv, log.txt    velocity profiles, the case's log
+//   <dir>/timeseries.csv          series_csv (dem/ringshear/measure.hpp); timeseries.partial.csv for a
+//                                 shear that failed or is still running (rewritten at every checkpoint)
+//   <dir>/profile.csv             profile_csv: the velocity profiles
+//   <dir>/log.txt                 the case's log
 //   <dir>/shear.ckpt              the shear checkpoint while the case runs
 #pragma once
 
@@ -20,6 +23,8 @@
 #include <vector>
 
 #include "dem/common/visit.hpp"
+#include "dem/ringshear/config.hpp"
+#include "dem/ringshear/measure.hpp"
 #include "dem/ringshear/metrics.hpp"
 
 namespace dem::ringshear {
@@ -37,6 +42,9 @@ inline constexpr const char* kShearCheckpoint = "shear.ckpt";
 
 // dir + "/" + file
 std::string case_path(const std::string& dir, const char* file);
+
+// A directory holds a case once it has a status.csv.
+bool is_case_dir(const std::string& dir);
 
 // The state of a case, one name table: what its status.csv says (running while it runs, then complete or
 // failed), what run_case returns (complete, failed, or stopped: cut short as if killed, a testing aid), and
@@ -131,5 +139,59 @@ std::optional<CaseStatus> read_case_status(const std::string& dir);
 // <dir>/metrics.csv (parse_metrics_csv, dem/ringshear/metrics.hpp): std::nullopt when it does not exist;
 // throws common::FileError when it cannot be read. Whether the case is complete is status.csv's to say.
 std::optional<Metrics> read_case_metrics(const std::string& dir, std::vector<std::string>* absent = nullptr);
+
+// ---------------------------------------------------------------- the whole case directory
+
+// Everything a case directory records, typed; a member is empty when its file does not exist.
+struct CaseRecord {
+  std::optional<RingShearConfig> config;                  // config.toml
+  std::optional<CaseStatus> status;                       // status.csv
+  std::optional<Metrics> metrics;                         // metrics.csv
+  std::optional<std::vector<Sample>> timeseries;          // timeseries.csv
+  std::optional<std::vector<Sample>> partial_timeseries;  // timeseries.partial.csv
+  std::optional<std::vector<VelocityProfile>> profile;    // profile.csv
+};
+
+// Which members of a CaseRecord to read (or'ed together).
+namespace case_parts {
+inline constexpr unsigned kConfig = 1u << 0, kStatus = 1u << 1, kMetrics = 1u << 2, kTimeseries = 1u << 3,
+                          kPartialTimeseries = 1u << 4, kProfile = 1u << 5, kAll = (1u << 6) - 1;
+}  // namespace case_parts
+
+// Reads the `parts` of <dir>. A file that does not exist leaves its member empty; a part in `required` that
+// does not exist is a problem ("<dir>/timeseries.csv is missing"). A file that cannot be read or is
+// malformed is a problem whose message names the file ("<dir>/profile.csv: row 3 has 5 cells, the header
+// 6"; a config.toml error gives its file, line and key). With `problems` given, each problem is added there
+// and leaves its member empty; without it, the first problem throws common::FileError with that message.
+//
+// config.toml is read with read_config (dem/ringshear/config_toml.hpp), the schema's checks included but
+// for one: the profile strains beyond the shear are not refused, since to_toml writes the default profile
+// strains of a case whose shear an override shortened (the case ran; those profiles were not reached).
+// Columns of timeseries.csv that the file lacks (an older build) read as NaN; metrics.csv as
+// parse_metrics_csv reads it.
+CaseRecord read_case_dir(const std::string& dir, std::vector<std::string>* problems = nullptr,
+                         unsigned parts = case_parts::kAll, unsigned required = 0);
+
+// Writes the members that are set, each atomically, in the order config, profile, timeseries,
+// partial_timeseries, status, metrics (metrics.csv last: a case looks complete only once it exists); the
+// files of empty members are left as they are. Throws common::FileError naming the file that could not be
+// written.
+void write_case_dir(const std::string& dir, const CaseRecord& r);
+
+// Removes <dir>/metrics.csv (a case that starts again must not look complete before it is) or
+// <dir>/timeseries.partial.csv (once the complete series is written); nothing when absent.
+void remove_case_metrics(const std::string& dir);
+void remove_partial_timeseries(const std::string& dir);
+
+// The checksum status.csv keeps of a result file (timeseries_fnv1a, metrics_fnv1a): hex FNV-1a of the
+// text that write_case_dir writes for it.
+std::string result_checksum(const std::string& text);
+
+// ---------------------------------------------------------------- two cases' configurations
+
+// Every key of a configuration with its value as to_toml (and so config.toml) writes it, in schema order:
+// {"loading.normal_stress_kPa", "200.0"}, {"contact.rolling_model", "\"rrlinear\""},
+// {"output.profile_strains", "[0.01, 0.05]"}; an unset optional number is left out.
+std::vector<std::pair<std::string, std::string>> config_entries(const RingShearConfig& c);
 
 }  // namespace dem::ringshear

@@ -2,11 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
-#include <fstream>
-#include <sstream>
+#include <limits>
+#include <stdexcept>
+#include <type_traits>
 
 #include "dem/averaging.hpp"
+#include "dem/common/csv.hpp"
+#include "dem/common/files.hpp"
 #include "dem/common/strings.hpp"
 #include "dem/diagnostics.hpp"
 
@@ -19,6 +23,22 @@ const std::vector<std::string>& sample_columns() {
     return n;
   }();
   return c;
+}
+
+double Sample::get(const std::string& name) const {
+  const double* found = nullptr;
+  visit_fields([&](const char* k, const double& f, const char*) {
+    if (!found && name == k) found = &f;
+  });
+  if (!found) throw std::out_of_range("no time-series column " + name);
+  return *found;
+}
+
+std::vector<double> sample_column(const std::vector<Sample>& s, const std::string& name) {
+  std::vector<double> out;
+  out.reserve(s.size());
+  for (const Sample& x : s) out.push_back(x.get(name));
+  return out;
 }
 
 std::string series_csv(const std::vector<Sample>& s) {
@@ -37,29 +57,135 @@ std::string series_csv(const std::vector<Sample>& s) {
   return o;
 }
 
-std::vector<Sample> read_series_csv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw DemError("cannot read " + path);
-  std::string line;
-  std::getline(in, line);
-  const std::vector<std::string> header = common::split(line, ',');
-  std::vector<std::size_t> at;  // the file's column of each field
+namespace {
+
+// A cell as common::parse_number reads it (an empty cell: NaN); false when it is not a number.
+bool cell_number(const std::string& cell, double& v) {
+  v = common::parse_number(cell);
+  const auto b = cell.find_first_not_of(" \t");
+  if (!std::isnan(v) || b == std::string::npos) return true;
+  const char* start = cell.c_str() + b;  // "nan" is a number, "1.5x" is not
+  char* end = nullptr;
+  std::strtod(start, &end);
+  if (end == start) return false;
+  while (*end == ' ' || *end == '\t') ++end;
+  return *end == '\0';
+}
+
+// The records of a CSV text with a header, every row as wide as the header.
+std::vector<std::vector<std::string>> table_records(const std::string& text) {
+  auto recs = common::parse_csv(text);
+  if (recs.empty()) throw std::runtime_error("empty (no header)");
+  for (std::size_t r = 1; r < recs.size(); ++r)
+    if (recs[r].size() != recs[0].size())
+      throw std::runtime_error("row " + std::to_string(r) + " has " + std::to_string(recs[r].size()) +
+                               " cells, the header " + std::to_string(recs[0].size()));
+  return recs;
+}
+
+// The header's column of `name`, or -1.
+long column_of(const std::vector<std::string>& header, const std::string& name) {
+  const auto it = std::find(header.begin(), header.end(), name);
+  return it == header.end() ? -1 : static_cast<long>(it - header.begin());
+}
+
+double number_at(const std::vector<std::vector<std::string>>& recs, std::size_t r, long col) {
+  double v = 0.0;
+  if (!cell_number(recs[r][static_cast<std::size_t>(col)], v))
+    throw std::runtime_error("row " + std::to_string(r) + ", column " +
+                             recs[0][static_cast<std::size_t>(col)] + ": '" +
+                             recs[r][static_cast<std::size_t>(col)] + "' is not a number");
+  return v;
+}
+
+}  // namespace
+
+std::vector<Sample> parse_series_csv(const std::string& text, std::vector<std::string>* absent) {
+  const auto recs = table_records(text);
+  std::vector<long> at;  // the text's column of each field, -1 when it has none
   for (const auto& name : sample_columns()) {
-    const auto it = std::find(header.begin(), header.end(), name);
-    if (it == header.end()) throw DemError(path + ": no column " + name);
-    at.push_back(static_cast<std::size_t>(it - header.begin()));
+    at.push_back(column_of(recs[0], name));
+    if (at.back() < 0 && absent) absent->push_back(name);
   }
   std::vector<Sample> out;
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) row.push_back(std::stod(cell));
-    if (row.size() != header.size()) throw DemError(path + ": wrong number of columns");
+  out.reserve(recs.size() - 1);
+  for (std::size_t r = 1; r < recs.size(); ++r) {
     Sample x{};
     std::size_t k = 0;
-    x.visit_fields([&](const char*, double& f, const char*) { f = row[at[k++]]; });
+    x.visit_fields([&](const char*, double& f, const char*) {
+      const long c = at[k++];
+      f = c < 0 ? std::numeric_limits<double>::quiet_NaN() : number_at(recs, r, c);
+    });
     out.push_back(x);
+  }
+  return out;
+}
+
+std::vector<Sample> read_series_csv(const std::string& path) {
+  std::string text;
+  try {
+    text = common::read_text(path);
+  } catch (const std::exception& e) {
+    throw DemError(e.what());
+  }
+  std::vector<std::string> absent;
+  std::vector<Sample> out;
+  try {
+    out = parse_series_csv(text, &absent);
+  } catch (const std::exception& e) {
+    throw DemError(path + ": " + e.what());
+  }
+  if (!absent.empty()) throw DemError(path + ": no column " + absent.front());
+  return out;
+}
+
+std::string profile_csv(const std::vector<VelocityProfile>& profiles) {
+  std::string o = "shear_strain";
+  ProfileRow{}.visit_fields([&](const char* k, const auto&, const char*) { o += std::string(",") + k; });
+  o += "\n";
+  for (const VelocityProfile& p : profiles)
+    for (const ProfileRow& r : p.rows) {
+      o += common::number_text(p.shear_strain);
+      r.visit_fields([&](const char*, const auto& f, const char*) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(f)>, int>)
+          o += "," + std::to_string(f);
+        else
+          o += "," + common::number_text(f);
+      });
+      o += "\n";
+    }
+  return o;
+}
+
+std::vector<VelocityProfile> parse_profile_csv(const std::string& text) {
+  const auto recs = table_records(text);
+  auto column = [&](const std::string& name) {
+    const long c = column_of(recs[0], name);
+    if (c < 0) throw std::runtime_error("no column " + name);
+    return c;
+  };
+  const long strain = column("shear_strain");
+  std::vector<long> at;
+  ProfileRow{}.visit_fields([&](const char* k, const auto&, const char*) { at.push_back(column(k)); });
+  std::vector<VelocityProfile> out;
+  for (std::size_t r = 1; r < recs.size(); ++r) {
+    const double g = number_at(recs, r, strain);
+    ProfileRow row{};
+    std::size_t k = 0;
+    row.visit_fields([&](const char*, auto& f, const char*) {
+      const double v = number_at(recs, r, at[k++]);
+      if constexpr (std::is_same_v<std::decay_t<decltype(f)>, int>) {
+        if (!(std::trunc(v) == v && std::abs(v) < 1e9))
+          throw std::runtime_error("row " + std::to_string(r) + ": count '" +
+                                   recs[r][static_cast<std::size_t>(at[k - 1])] + "' is not an integer");
+        f = static_cast<int>(v);
+      } else {
+        f = v;
+      }
+    });
+    // consecutive rows of one strain are one profile (NaN strains compare unequal: rows of their own)
+    if (out.empty() || !(out.back().shear_strain == g)) out.push_back({g, {}});
+    out.back().rows.push_back(row);
   }
   return out;
 }

@@ -75,14 +75,23 @@ struct Sample {
   void visit_fields(V&& v) const {
     common::visit_fields_const(*this, v);
   }
+
+  double get(const std::string& name) const;  // the field of that column; std::out_of_range if none
 };
 // Column names, in the order of visit_fields.
 const std::vector<std::string>& sample_columns();
+// One column of a series by its name (Sample::get of every sample).
+std::vector<double> sample_column(const std::vector<Sample>& s, const std::string& name);
 
 // timeseries.csv: the header of sample_columns() and one row per sample (%.10g).
 std::string series_csv(const std::vector<Sample>& s);
-// The reverse, columns by name (every column of sample_columns() must be there); throws DemError naming
-// the file when it cannot be read or is malformed.
+// The reverse, columns by name, unknown ones ignored. A column the text lacks reads as NaN and, if `absent`
+// is given, is listed there (a file of another build); an empty cell reads as NaN. Throws
+// std::runtime_error saying which row, when a row has another number of cells than the header or a cell
+// is not a number.
+std::vector<Sample> parse_series_csv(const std::string& text, std::vector<std::string>* absent = nullptr);
+// parse_series_csv of a file whose every column must be there; throws DemError naming the file when it
+// cannot be read or is malformed.
 std::vector<Sample> read_series_csv(const std::string& path);
 
 struct ShearReference {
@@ -103,8 +112,35 @@ double global_porosity(const World& w, const Cell& cell);
 // the gap, also divided by the bottom platen speed at the ball's radius (omega r).
 struct ProfileRow {
   double z_mm, z_over_h, v_theta_mm_per_s, v_over_wall;
-  int count;
+  int count;  // balls in the slice
+
+  // The columns of profile.csv after its shear_strain: v(name, field, unit) with field a double& or the
+  // int& count.
+  template <class V>
+  void visit_fields(V&& v) {
+    v("z_mm", z_mm, "mm");
+    v("z_over_h", z_over_h, "-");
+    v("v_theta_mm_per_s", v_theta_mm_per_s, "mm/s");
+    v("v_theta_over_wall", v_over_wall, "-");
+    v("count", count, "-");
+  }
+  template <class V>
+  void visit_fields(V&& v) const {
+    common::visit_fields_const(*this, v);
+  }
 };
 std::vector<ProfileRow> velocity_profile(const World& w, const Cell& cell, double omega, int bins);
+
+// One velocity profile: the shear strain it was taken at and its slices, bottom to top.
+struct VelocityProfile {
+  double shear_strain;
+  std::vector<ProfileRow> rows;
+};
+// profile.csv: shear_strain and the columns of ProfileRow, one row per slice of every profile (%.10g, the
+// count as an integer).
+std::string profile_csv(const std::vector<VelocityProfile>& profiles);
+// The reverse, columns by name (every one must be there), consecutive rows of one strain making one
+// profile. Throws std::runtime_error saying which row or column when the text is malformed.
+std::vector<VelocityProfile> parse_profile_csv(const std::string& text);
 
 }  // namespace dem::ringshear

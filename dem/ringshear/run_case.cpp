@@ -9,10 +9,8 @@
 #include <sstream>
 
 #include "dem/checkpoint.hpp"
-#include "dem/common/files.hpp"
 #include "dem/common/strings.hpp"
 #include "dem/diagnostics.hpp"
-#include "dem/hash.hpp"
 #include "dem/ringshear/cache_file.hpp"
 #include "dem/ringshear/case_record.hpp"
 #include "dem/ringshear/config_toml.hpp"
@@ -42,16 +40,6 @@ std::string thread_use(const World& w) {
     s += b;
   }
   return s;
-}
-
-std::string profile_csv(const std::vector<std::pair<double, std::vector<ProfileRow>>>& profiles) {
-  std::string o = "shear_strain,z_mm,z_over_h,v_theta_mm_per_s,v_theta_over_wall,count\n";
-  for (const auto& [g, rows] : profiles)
-    for (const ProfileRow& r : rows)
-      o += common::number_text(g) + "," + common::number_text(r.z_mm) + "," +
-           common::number_text(r.z_over_h) + "," + common::number_text(r.v_theta_mm_per_s) + "," +
-           common::number_text(r.v_over_wall) + "," + std::to_string(r.count) + "\n";
-  return o;
 }
 
 class CaseLog {
@@ -98,9 +86,8 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
   hooks.log = [&](const std::string& s) { log(s); };
 
   const std::string hash = config_hash(cfg);
-  common::write_file_atomic(case_path(dir, case_files::kConfig), to_toml(cfg));
-  auto write_status = [&](RunStatus status, const std::string& reason,
-                          const std::string& timeseries_fnv1a = "", const std::string& metrics_fnv1a = "") {
+  auto status_of = [&](RunStatus status, const std::string& reason, const std::string& timeseries_fnv1a = "",
+                       const std::string& metrics_fnv1a = "") {
     CaseStatus s;
     s.status = status;
     s.reason = reason;
@@ -131,11 +118,18 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
     s.local_damping_shear = cfg.loading.local_damping;
     s.timeseries_fnv1a = timeseries_fnv1a;
     s.metrics_fnv1a = metrics_fnv1a;
-    write_case_status(dir, s);
+    return s;
   };
-  std::error_code ec;
-  fs::remove(case_path(dir, case_files::kMetrics), ec);  // a case only looks complete once it is
-  write_status(RunStatus::running, "");
+  auto write_status = [&](RunStatus status, const std::string& reason) {
+    write_case_status(dir, status_of(status, reason));
+  };
+  remove_case_metrics(dir);  // a case only looks complete once it is
+  {
+    CaseRecord start;
+    start.config = cfg;
+    start.status = status_of(RunStatus::running, "");
+    write_case_dir(dir, start);
+  }
 
   const std::string ckpt = case_path(dir, case_files::kShearCheckpoint);
   World w;
@@ -203,29 +197,31 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
   res.shear_wall_s = st.h.wall_s;
   res.us_per_particle_step =
       st.h.steps > 0 ? res.shear_wall_s / (double(st.h.steps) * double(w.particles.size())) * 1e6 : 0.0;
-  common::write_file_atomic(case_path(dir, case_files::kProfile), profile_csv(st.profiles));
+  CaseRecord out;
+  out.profile.emplace();
+  for (const auto& [g, rows] : st.profiles) out.profile->push_back({g, rows});
   if (!fail.empty()) {
     res.status = RunStatus::failed;
     res.reason = fail;
     log("FAILED: " + fail + " (last good state: " + ckpt + ")");
-    common::write_file_atomic(case_path(dir, case_files::kPartialTimeseries), series_csv(st.series));
-    write_status(RunStatus::failed, fail);
+    out.partial_timeseries = st.series;
+    out.status = status_of(RunStatus::failed, fail);
+    write_case_dir(dir, out);
     return res;
   }
   res.metrics = compute_metrics(st.series, cfg.output.residual_window);
-  const std::string series_text = series_csv(st.series), metrics_text = metrics_csv(res.metrics);
-  common::write_file_atomic(case_path(dir, case_files::kTimeseries), series_text);
-  fs::remove(case_path(dir, case_files::kPartialTimeseries), ec);
+  out.timeseries = st.series;
+  write_case_dir(dir, out);
+  remove_partial_timeseries(dir);
+  std::error_code ec;
   fs::remove(ckpt, ec);  // the finished case is its outputs
   res.status = RunStatus::complete;
   // checksums of the results (verified before a rerun trusts them; not part of the configuration)
-  auto fnv_hex = [](const std::string& text) {
-    char b[17];
-    std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(fnv1a(text)));
-    return std::string(b);
-  };
-  write_status(RunStatus::complete, "", fnv_hex(series_text), fnv_hex(metrics_text));
-  common::write_file_atomic(case_path(dir, case_files::kMetrics), metrics_text);
+  CaseRecord done;
+  done.status = status_of(RunStatus::complete, "", result_checksum(series_csv(st.series)),
+                          result_checksum(metrics_csv(res.metrics)));
+  done.metrics = res.metrics;
+  write_case_dir(dir, done);
   log("complete: " + std::to_string(st.h.steps) + " shear steps, " + common::number_text(res.shear_wall_s) +
       " s wall, " + common::number_text(res.us_per_particle_step) + " us/particle-step" + thread_use(w));
   return res;

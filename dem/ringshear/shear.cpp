@@ -10,6 +10,7 @@
 #include "dem/common/files.hpp"
 #include "dem/common/strings.hpp"
 #include "dem/diagnostics.hpp"
+#include "dem/ringshear/case_record.hpp"
 #include "dem/ringshear/run_case.hpp"
 #include "dem/vtk.hpp"
 
@@ -118,7 +119,7 @@ ShearOutcome run_shear(World& w, const Cell& cell, const RingShearConfig& cfg, S
                        const ShearLoopOptions& opt) {
   ShearOutcome out;
   const std::string& dir = opt.dir;
-  const std::string ckpt = dir + "/shear.ckpt";
+  const std::string ckpt = case_path(dir, case_files::kShearCheckpoint);
   static const Hooks no_hooks;
   const Hooks& hooks = opt.hooks ? *opt.hooks : no_hooks;
   ShearTimes* times = opt.times;
@@ -176,7 +177,9 @@ ShearOutcome run_shear(World& w, const Cell& cell, const RingShearConfig& cfg, S
       st.h.wall_s += omp_get_wtime() - wall0;
       save_checkpoint(ckpt, w, pack_shear_state(st));
       st.h.wall_s -= omp_get_wtime() - wall0;
-      common::write_file_atomic(dir + "/timeseries.partial.csv", series_csv(st.series));
+      CaseRecord partial;
+      partial.partial_timeseries = st.series;
+      write_case_dir(dir, partial);
     }
     if (opt.stop_after_steps >= 0 && this_run >= opt.stop_after_steps) {
       out.end = ShearOutcome::End::stopped;

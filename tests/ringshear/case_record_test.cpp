@@ -1,16 +1,25 @@
 // status.csv through its one module (dem/ringshear/case_record.hpp): the text it writes, a round trip of
 // every field, reasons with commas and quotes, files of older builds, and the generic by-key access; the
-// schemas of metrics.csv and timeseries.csv, checked byte for byte on a committed case.
+// schemas of metrics.csv, timeseries.csv and profile.csv, checked byte for byte on a committed case; the
+// whole case directory as a CaseRecord (read_case_dir / write_case_dir): a committed case written back
+// byte for byte, missing files, malformed files named in the error.
 #include "dem/ringshear/case_record.hpp"
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "dem/common/files.hpp"
+#include "dem/common/toml_input.hpp"
+#include "dem/ringshear/config_toml.hpp"
 
 using dem::ringshear::CaseStatus;
 
@@ -166,4 +175,204 @@ TEST_CASE("time series: one schema for the columns, the writer and the reader", 
   REQUIRE(series.size() > 100);
   CHECK(series_csv(series) == committed);
   CHECK(series.back().shear_strain == Approx(0.4).epsilon(0.01));
+}
+
+TEST_CASE("time series: columns by name, a file of another build, malformed rows",
+          "[ringshear][case_record]") {
+  using namespace dem::ringshear;
+  std::vector<std::string> absent;
+  const auto s = parse_series_csv("q_kPa,extra,shear_strain\n120,1,0.01\n,2,nan\n", &absent);
+  REQUIRE(s.size() == 2);
+  CHECK(s[0].q_kPa == 120.0);
+  CHECK(s[0].shear_strain == 0.01);
+  CHECK(std::isnan(s[0].time_s));  // a column the file lacks
+  CHECK(std::isnan(s[1].q_kPa));   // an empty cell
+  CHECK(std::isnan(s[1].shear_strain));
+  CHECK(absent.size() == sample_columns().size() - 2);
+  CHECK(s[0].get("q_kPa") == 120.0);
+  CHECK(sample_column(s, "shear_strain")[0] == 0.01);
+  CHECK_THROWS_AS(s[0].get("q"), std::out_of_range);
+  CHECK_THROWS_WITH(parse_series_csv("q_kPa,shear_strain\n1,2\n3\n"), "row 2 has 1 cells, the header 2");
+  CHECK_THROWS_WITH(parse_series_csv("q_kPa,shear_strain\n1,2x\n"),
+                    "row 1, column shear_strain: '2x' is not a number");
+  CHECK_THROWS_WITH(parse_series_csv(""), "empty (no header)");
+}
+
+TEST_CASE("velocity profiles: one schema, grouped by strain, read back byte for byte",
+          "[ringshear][case_record]") {
+  using namespace dem::ringshear;
+  const std::vector<VelocityProfile> p{{0.01, {{1.5, 0.25, 3.0, 0.5, 12}, {4.5, 0.75, 0.0, 0.0, 0}}},
+                                       {0.05, {{1.5, 0.25, 2.5, 0.4, 11}}}};
+  const std::string text = profile_csv(p);
+  CHECK(text ==
+        "shear_strain,z_mm,z_over_h,v_theta_mm_per_s,v_theta_over_wall,count\n"
+        "0.01,1.5,0.25,3,0.5,12\n0.01,4.5,0.75,0,0,0\n0.05,1.5,0.25,2.5,0.4,11\n");
+  const auto back = parse_profile_csv(text);
+  REQUIRE(back.size() == 2);
+  CHECK(back[0].rows.size() == 2);
+  CHECK(back[1].rows[0].count == 11);
+  CHECK(profile_csv(back) == text);
+  CHECK_THROWS_WITH(parse_profile_csv("shear_strain,z_mm\n0.01,1\n"), "no column z_over_h");
+  CHECK_THROWS_WITH(parse_profile_csv("shear_strain,z_mm,z_over_h,v_theta_mm_per_s,v_theta_over_wall,count\n"
+                                      "0.01,1,0.5,2,0.3,1.5\n"),
+                    "row 1: count '1.5' is not an integer");
+}
+
+// ---------------------------------------------------------------- the whole case directory
+namespace {
+namespace fs = std::filesystem;
+
+// every file of a case record, in a committed case of the 60-degree sector
+const std::string kSectorCase =
+    std::string(RINGSHEAR_SOURCE_DIR) + "/reports/rate_sweep_sector/data/HR-200-s1";
+const char* const kRecordFiles[] = {"config.toml", "status.csv", "metrics.csv", "timeseries.csv",
+                                    "profile.csv"};
+
+struct TempDir {
+  fs::path path;
+  explicit TempDir(const std::string& tag)
+      : path(fs::temp_directory_path() /
+             ("ringshear_case_record_test_" + std::to_string(::getpid()) + "_" + tag)) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+  std::string str() const { return path.string(); }
+  void put(const std::string& file, const std::string& text) const { std::ofstream(path / file) << text; }
+};
+}  // namespace
+
+TEST_CASE("case record: a committed case read and written back byte for byte", "[ringshear][case_record]") {
+  using namespace dem::ringshear;
+  std::vector<std::string> problems;
+  const CaseRecord r = read_case_dir(kSectorCase, &problems);
+  CHECK(problems.empty());
+  REQUIRE(r.config);
+  REQUIRE(r.status);
+  REQUIRE(r.metrics);
+  REQUIRE(r.timeseries);
+  REQUIRE(r.profile);
+  CHECK_FALSE(r.partial_timeseries);  // a complete case has none
+  CHECK(r.config->cell.sector_deg == 60.0);
+  CHECK(r.status->complete());
+  CHECK(r.status->case_id == "HR-200-s1");
+  CHECK(r.timeseries->size() > 100);
+  CHECK(r.profile->size() == 5);  // output.profile_strains = [0.01, 0.05, 0.1, 0.2, 0.4]
+  CHECK(std::isfinite(r.metrics->peak_q_kPa));
+  // the checksums status.csv keeps are those of the texts written back
+  CHECK(result_checksum(series_csv(*r.timeseries)) == r.status->timeseries_fnv1a);
+  CHECK(result_checksum(metrics_csv(*r.metrics)) == r.status->metrics_fnv1a);
+
+  const TempDir out("roundtrip");
+  write_case_dir(out.str(), r);
+  for (const char* f : kRecordFiles) {
+    INFO(f);
+    CHECK(common::read_text(out.str() + "/" + f) == common::read_text(kSectorCase + "/" + f));
+  }
+  CHECK_FALSE(fs::exists(out.path / "timeseries.partial.csv"));
+  // and read again: the same record
+  const CaseRecord again = read_case_dir(out.str());
+  CHECK(config_hash(*again.config) == config_hash(*r.config));
+  CHECK(status_csv(*again.status) == status_csv(*r.status));
+  CHECK(series_csv(*again.timeseries) == series_csv(*r.timeseries));
+}
+
+TEST_CASE("case record: missing files are empty members, a malformed file is named",
+          "[ringshear][case_record]") {
+  using namespace dem::ringshear;
+  const TempDir dir("missing");
+  std::vector<std::string> problems;
+  // nothing there: every member empty, no problem, unless it is required
+  CaseRecord r = read_case_dir(dir.str(), &problems);
+  CHECK(problems.empty());
+  CHECK_FALSE(r.config);
+  CHECK_FALSE(r.status);
+  CHECK_FALSE(r.metrics);
+  CHECK_FALSE(r.timeseries);
+  CHECK_FALSE(r.profile);
+  CHECK_FALSE(is_case_dir(dir.str()));
+  r = read_case_dir(dir.str(), &problems, case_parts::kAll, case_parts::kTimeseries);
+  REQUIRE(problems.size() == 1);
+  CHECK(problems[0] == dir.str() + "/timeseries.csv is missing");
+  CHECK_THROWS_AS(read_case_dir(dir.str(), nullptr, case_parts::kAll, case_parts::kTimeseries),
+                  common::FileError);
+
+  // only some files: those members are set
+  CaseStatus st;
+  st.status = RunStatus::failed;
+  st.reason = "preparation: servo";
+  write_case_status(dir.str(), st);
+  CHECK(is_case_dir(dir.str()));
+  r = read_case_dir(dir.str());
+  REQUIRE(r.status);
+  CHECK(r.status->reason == "preparation: servo");
+  CHECK_FALSE(r.metrics);
+
+  // malformed files: each named in its problem, the other members still read
+  dir.put("timeseries.csv", series_csv({Sample{}}) + "1,2,3\n");
+  dir.put("profile.csv", "shear_strain,z_mm\n0.01,1\n");
+  dir.put("config.toml", "[loading]\nnormal_stress_kPa = 200\nshear_rate = 5\n");
+  problems.clear();
+  r = read_case_dir(dir.str(), &problems);
+  REQUIRE(problems.size() == 3);
+  CHECK(problems[0].find(dir.str() + "/config.toml") == 0);
+  CHECK(problems[0].find("loading.shear_rate") != std::string::npos);  // the key, with the closest valid one
+  CHECK(problems[1] == dir.str() + "/timeseries.csv: row 2 has 3 cells, the header 24");
+  CHECK(problems[2] == dir.str() + "/profile.csv: no column z_over_h");
+  CHECK_FALSE(r.config);
+  CHECK_FALSE(r.timeseries);
+  CHECK_FALSE(r.profile);
+  REQUIRE(r.status);
+  // without a list of problems the first one throws, naming its file
+  try {
+    read_case_dir(dir.str(), nullptr, case_parts::kTimeseries);
+    FAIL("no exception");
+  } catch (const common::FileError& e) {
+    CHECK(std::string(e.what()) == dir.str() + "/timeseries.csv: row 2 has 3 cells, the header 24");
+  }
+}
+
+TEST_CASE("case record: a resolved configuration whose shear an override shortened reads back",
+          "[ringshear][case_record]") {
+  using namespace dem::ringshear;
+  // the default profile strains reach 0.2: read_config refuses them beside a shear of 0.1 in one file, but a
+  // case resolved from a base file and --set loading.shear_strain_max=0.1 records exactly that
+  RingShearConfig c;
+  c.loading.shear_strain_max = 0.1;
+  REQUIRE(c.output.profile_strains.back() > 0.1);
+  const TempDir dir("resolved");
+  CaseRecord r;
+  r.config = c;
+  write_case_dir(dir.str(), r);
+  CHECK_THROWS_AS(read_config(dir.str() + "/config.toml"), common::InputError);
+  const CaseRecord back = read_case_dir(dir.str());
+  REQUIRE(back.config);
+  CHECK(to_toml(*back.config) == to_toml(c));
+  // every other check still applies
+  dir.put("config.toml", to_toml(c) + "\n[extra]\nkey = 1\n");
+  CHECK_THROWS_AS(read_case_dir(dir.str()), common::FileError);
+}
+
+TEST_CASE("config entries: every key with its value as config.toml writes it", "[ringshear][case_record]") {
+  using namespace dem::ringshear;
+  RingShearConfig c;
+  const auto e = config_entries(c);
+  auto value = [&](const std::string& key) {
+    for (const auto& [k, v] : e)
+      if (k == key) return v;
+    return std::string("(absent)");
+  };
+  CHECK(e.size() + 7 == valid_keys().size());  // the 7 optional numbers of [preparation] are unset
+  CHECK(e.front().first == "case.name");
+  CHECK(value("loading.normal_stress_kPa") == toml_number(*config_number(c, "loading.normal_stress_kPa")));
+  CHECK(value("contact.rolling_model") == "\"rrlinear\"");
+  CHECK(value("contact.ball_ball.mu_r") == "0.35");
+  CHECK(value("output.profile_strains") == "[0.01, 0.05, 0.1, 0.2]");
+  CHECK(value("preparation.deposit_ball_ball_mu_r") == "(absent)");
+  c.preparation.deposit_ball_ball_mu_r = 0.35;
+  const auto set = config_entries(c);
+  REQUIRE(set.size() == e.size() + 1);
+  CHECK(std::find(set.begin(), set.end(),
+                  std::pair<std::string, std::string>{"preparation.deposit_ball_ball_mu_r", "0.35"}) !=
+        set.end());
 }
