@@ -2,7 +2,6 @@
 // by study::Plotter::render_script), section 2 (objective and parameters against the evaluation) and
 // section 5 (q-gamma curves of the fitted cases at the start and at the best point).
 #include <fmt/format.h>
-#include <toml++/toml.h>
 
 #include <algorithm>
 #include <cmath>
@@ -16,6 +15,7 @@
 #include "dem/common/files.hpp"
 #include "dem/common/gnuplot.hpp"
 #include "dem/common/strings.hpp"
+#include "dem/ringshear/case_record.hpp"
 #include "study/report_sections.hpp"
 
 namespace calib::report_detail {
@@ -244,45 +244,43 @@ namespace {
 
 struct CaseSeries {
   std::string id;
-  common::CsvTable ts;
-  double residual_window = kNaN;  // config.toml [output] residual_strain_window
+  std::vector<dem::ringshear::Sample> ts;
+  double residual_window = kNaN;  // the case's output.residual_strain_window
   bool found = false;
 };
 
 CaseSeries load_case(const CalibData& d, const std::string& id, std::vector<std::string>& warnings) {
+  namespace rs = dem::ringshear;
   CaseSeries s;
   s.id = id;
   if (id.empty()) return s;
-  const fs::path dir = fs::path(d.dir) / "cases" / id;
-  const fs::path ts = dir / "timeseries.csv";
-  if (!fs::is_regular_file(ts)) {
-    warnings.push_back("case " + id + ": " + ts.string() + " is missing");
-    return s;
-  }
-  try {
-    s.ts = common::read_csv(ts.string());
-    s.found = s.ts.has("shear_strain") && s.ts.has("q_kPa");
+  const std::string dir = (fs::path(d.dir) / "cases" / id).string();
+  std::vector<std::string> problems;
+  rs::CaseRecord r =
+      rs::read_case_dir(dir, &problems, rs::case_parts::kTimeseries, rs::case_parts::kTimeseries);
+  for (const auto& p : problems) warnings.push_back("case " + id + ": " + p);
+  if (r.timeseries) {
+    s.ts = std::move(*r.timeseries);
+    auto any = [&](double rs::Sample::*f) {
+      return std::any_of(s.ts.begin(), s.ts.end(), [&](const rs::Sample& x) { return !std::isnan(x.*f); });
+    };
+    s.found = any(&rs::Sample::shear_strain) && any(&rs::Sample::q_kPa);
     if (!s.found) warnings.push_back("case " + id + ": timeseries.csv has no shear_strain or q_kPa column");
-  } catch (const std::exception& e) {
-    warnings.push_back("case " + id + ": " + e.what());
   }
-  const fs::path cfg = dir / "config.toml";
-  if (fs::is_regular_file(cfg)) {
-    try {
-      const toml::table t = toml::parse_file(cfg.string());
-      s.residual_window = t["output"]["residual_strain_window"].value_or(kNaN);
-    } catch (const std::exception&) {
-      // the window only places the residual target line
-    }
-  }
+  // the window only places the residual target line: a configuration that cannot be read leaves it out
+  std::vector<std::string> ignored;
+  if (const auto cfg = rs::read_case_dir(dir, &ignored, rs::case_parts::kConfig).config)
+    s.residual_window = cfg->output.residual_window;
   return s;
 }
 
 Curve q_curve(const CaseSeries& s, const std::string& title, const std::string& color, int dash) {
   Curve k{title, {}, {}, color, dash, 2.0};
   if (!s.found) return k;
-  for (double g : s.ts.numbers("shear_strain")) k.x.push_back(100.0 * g);
-  k.y = s.ts.numbers("q_kPa");
+  for (const auto& x : s.ts) {
+    k.x.push_back(100.0 * x.shear_strain);
+    k.y.push_back(x.q_kPa);
+  }
   return k;
 }
 
@@ -340,7 +338,7 @@ std::string section_curves(const Context& c) {
     double gmax = kNaN;
     for (const auto* s : {&s0, &s1})
       if (s->found) {
-        const double g = 100.0 * last_finite(s->ts.numbers("shear_strain"));
+        const double g = 100.0 * last_finite(dem::ringshear::sample_column(s->ts, "shear_strain"));
         if (std::isfinite(g) && !(g <= gmax)) gmax = g;
       }
     const double window = std::isfinite(s1.residual_window) ? s1.residual_window : s0.residual_window;

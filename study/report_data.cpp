@@ -1,7 +1,6 @@
 #include "study/report_data.hpp"
 
 #include <fmt/format.h>
-#include <toml++/toml.h>
 
 #include <algorithm>
 #include <cmath>
@@ -9,6 +8,7 @@
 #include <limits>
 
 #include "dem/common/strings.hpp"
+#include "dem/ringshear/config_toml.hpp"
 #include "dem/ringshear/metrics.hpp"
 #include "dem/ringshear/paper_label.hpp"
 
@@ -54,16 +54,18 @@ CaseData case_from_summary(const CsvTable& t, std::size_t row, const std::vector
   return c;
 }
 
-void read_config(const std::string& path, CaseData& c) {
-  const toml::table t = toml::parse_file(path);
-  auto num = [&](const char* key) { return t.at_path(key).value<double>().value_or(kNaN); };
+// The factors and the report's settings from a case's configuration, in the keys' units.
+void factors_from_config(const dem::ringshear::RingShearConfig& cfg, CaseData& c) {
+  auto num = [&](const char* key) { return dem::ringshear::config_number(cfg, key).value_or(kNaN); };
   c.rate_deg_s = num(kRateKey);
   c.sigma_kPa = num(kStressKey);
   c.mu_r = num(kMuRKey);
   c.residual_window = num("output.residual_strain_window");
   c.seed = num("case.seed");
-  c.rolling_model = t.at_path(kRollingKey).value<std::string>().value_or("rrlinear");
-  c.stiffness_input = t.at_path("contact.stiffness_input").value<std::string>().value_or("");
+  for (const auto& [key, value] : dem::ringshear::config_entries(cfg)) {
+    if (key == kRollingKey) c.rolling_model = common::unquote(value);
+    if (key == "contact.stiffness_input") c.stiffness_input = common::unquote(value);
+  }
 }
 
 double axis_number(const CaseData& c, const std::string& key) {
@@ -100,24 +102,21 @@ void load_case_files(const fs::path& dir, CaseData& c, std::vector<std::string>&
   if (!fs::is_directory(dir)) {
     warn("no case directory " + dir.string());
   }
-  try {
-    if (const auto st = dem::ringshear::read_case_status(dir.string())) c.status_rec = *st;
-    if (c.metrics.empty())
-      if (const auto m = dem::ringshear::read_case_metrics(dir.string()))
-        m->visit_fields([&](const char* name, const double& x, const char*) {
-          if (std::isfinite(x)) c.metrics[name] = x;
-        });
-    if (fs::exists(dir / "timeseries.csv")) c.series = read_csv((dir / "timeseries.csv").string());
-    if (fs::exists(dir / "profile.csv")) c.profile = read_csv((dir / "profile.csv").string());
-  } catch (const std::exception& e) {
-    warn(e.what());
-  }
-  if (fs::exists(dir / "config.toml")) {
-    try {
-      read_config((dir / "config.toml").string(), c);
-    } catch (const std::exception& e) {
-      warn(std::string("config.toml: ") + e.what());
-    }
+  std::vector<std::string> problems;
+  dem::ringshear::CaseRecord r = dem::ringshear::read_case_dir(
+      dir.string(), &problems,
+      dem::ringshear::case_parts::kAll & ~dem::ringshear::case_parts::kPartialTimeseries);
+  for (const auto& p : problems) warn(p);
+  if (r.status) c.status_rec = *r.status;
+  if (c.metrics.empty() && r.metrics)
+    r.metrics->visit_fields([&](const char* name, const double& x, const char*) {
+      if (std::isfinite(x)) c.metrics[name] = x;
+    });
+  if (r.timeseries) c.series = std::move(*r.timeseries);
+  if (r.profile) c.profile = std::move(*r.profile);
+  if (r.config) {
+    factors_from_config(*r.config, c);
+    c.config = std::move(r.config);
   }
   if (c.status.empty()) c.status = c.status_rec.status ? to_string(*c.status_rec.status) : "unknown";
   if (c.reason.empty()) c.reason = c.status_rec.reason;
@@ -182,7 +181,7 @@ StudyData load_study(const std::string& dir, std::vector<std::string>& warnings)
     std::vector<std::string> ids;
     if (fs::is_directory(d))
       for (const auto& e : fs::directory_iterator(d))
-        if (e.is_directory() && fs::exists(e.path() / dem::ringshear::case_files::kStatus))
+        if (e.is_directory() && dem::ringshear::is_case_dir(e.path().string()))
           ids.push_back(e.path().filename().string());
     std::sort(ids.begin(), ids.end());
     for (const auto& id : ids) s.cases.push_back(blank_case(id));
@@ -192,8 +191,10 @@ StudyData load_study(const std::string& dir, std::vector<std::string>& warnings)
   return s;
 }
 
-double value_at(const CsvTable& t, const std::string& xcol, const std::string& ycol, double x) {
-  const auto xs = t.numbers(xcol), ys = t.numbers(ycol);
+double value_at(const std::vector<dem::ringshear::Sample>& series, const std::string& xcol,
+                const std::string& ycol, double x) {
+  const auto xs = dem::ringshear::sample_column(series, xcol),
+             ys = dem::ringshear::sample_column(series, ycol);
   for (std::size_t k = 1; k < xs.size(); ++k)
     if (xs[k - 1] <= x && x <= xs[k]) {
       const double span = xs[k] - xs[k - 1];

@@ -1,11 +1,12 @@
-// The data of one study directory, as the report sees it (see run_case.hpp for a case directory):
-// summary.csv (one row per case: case_id, status, reason, the sweep axes, the metrics, provenance),
-// study.csv (key,value), and per case timeseries.csv, profile.csv, status.csv, metrics.csv and
-// config.toml. Only these files are read.
+// The data of one study directory, as the report sees it: summary.csv (one row per case: case_id, status,
+// reason, the sweep axes, the metrics, provenance), study.csv (key,value), and per case its record
+// (dem/ringshear/case_record.hpp: configuration, status, metrics, time series, velocity profiles). Only
+// these files are read.
 #pragma once
 
 #include <limits>
 #include <map>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -28,9 +29,10 @@ struct CaseData {
   std::map<std::string, double> metrics;                  // NaN-free: only metrics with a value
   std::map<std::string, std::string> summary;             // every summary.csv cell of this case
   dem::ringshear::CaseStatus status_rec;                  // status.csv
-  common::CsvTable series;                                // timeseries.csv (empty if absent)
-  common::CsvTable profile;                               // profile.csv (empty if absent)
-  // From config.toml, else the axes, else the case id; NaN when unknown.
+  std::optional<dem::ringshear::RingShearConfig> config;  // config.toml (empty if absent or unreadable)
+  std::vector<dem::ringshear::Sample> series;             // timeseries.csv (empty if absent)
+  std::vector<dem::ringshear::VelocityProfile> profile;   // profile.csv (empty if absent)
+  // From the configuration, else the axes, else the case id; NaN when unknown.
   double rate_deg_s = kUnknown, sigma_kPa = kUnknown, mu_r = kUnknown, residual_window = kUnknown,
          seed = kUnknown;
   std::string rolling_model = "rrlinear", stiffness_input;
@@ -56,7 +58,8 @@ struct StudyData {
 StudyData load_study(const std::string& dir, std::vector<std::string>& warnings);
 
 // Linear interpolation of column y at x in column x (sorted ascending); NaN outside or absent.
-double value_at(const common::CsvTable& t, const std::string& xcol, const std::string& ycol, double x);
+double value_at(const std::vector<dem::ringshear::Sample>& series, const std::string& xcol,
+                const std::string& ycol, double x);
 
 // Finite-value formatting for tables: "—" for NaN.
 std::string fmt_num(double v, int digits = 4);

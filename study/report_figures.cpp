@@ -9,7 +9,6 @@
 
 namespace study::detail {
 
-using common::CsvTable;
 using common::parse_number;
 
 namespace {
@@ -37,8 +36,10 @@ bool paper_styles_unique(const std::vector<const CaseData*>& cs) {
 Curve curve(const CaseData& c, const std::string& ycol, double yscale, std::size_t i, bool paper) {
   Curve k;
   k.title = c.id;
-  for (double g : c.series.numbers("shear_strain")) k.x.push_back(100.0 * g);
-  for (double y : c.series.numbers(ycol)) k.y.push_back(yscale * y);
+  for (const auto& x : c.series) {
+    k.x.push_back(100.0 * x.shear_strain);
+    k.y.push_back(yscale * x.get(ycol));
+  }
   if (paper) {
     k.color = c.rf ? "#d62728" : "#1f77b4";
     k.dash = c.rate_label() == "LR" ? 1 : c.rate_label() == "HR" ? 2 : 4;
@@ -182,20 +183,20 @@ struct ProfileSet {
 
 ProfileSet profiles_of(const CaseData& c) {
   ProfileSet p;
-  const CsvTable& t = c.profile;
-  for (std::size_t r = 0; r < t.rows.size(); ++r) {
-    if (t.has("count") && t.number(r, "count") == 0.0) continue;  // empty slice: no velocity
-    const double g = t.number(r, "shear_strain");
-    if (p.gammas.empty() || std::abs(p.gammas.back() - g) > 1e-12) {
-      p.gammas.push_back(g);
-      Curve k;
-      k.title = fmt::format("γ = {:.3g} %", 100.0 * g);
-      k.color = palette(p.curves.size());
-      p.curves.push_back(k);
+  for (const auto& profile : c.profile)
+    for (const auto& r : profile.rows) {
+      if (r.count == 0) continue;  // empty slice: no velocity
+      const double g = profile.shear_strain;
+      if (p.gammas.empty() || std::abs(p.gammas.back() - g) > 1e-12) {
+        p.gammas.push_back(g);
+        Curve k;
+        k.title = fmt::format("γ = {:.3g} %", 100.0 * g);
+        k.color = palette(p.curves.size());
+        p.curves.push_back(k);
+      }
+      p.curves.back().x.push_back(r.v_over_wall);
+      p.curves.back().y.push_back(r.z_over_h);
     }
-    p.curves.back().x.push_back(t.number(r, "v_theta_over_wall"));
-    p.curves.back().y.push_back(t.number(r, "z_over_h"));
-  }
   return p;
 }
 }  // namespace

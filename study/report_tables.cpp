@@ -10,7 +10,6 @@
 
 namespace study::detail {
 
-using common::CsvTable;
 using common::parse_number;
 
 std::string md_cell(const std::string& s) {
@@ -73,7 +72,7 @@ std::string join(const std::set<std::string>& v) {
 
 double series_extreme(const CaseData& c, const std::string& col, bool max) {
   double best = kUnknown;
-  for (double x : c.series.numbers(col))
+  for (double x : dem::ringshear::sample_column(c.series, col))
     if (std::isfinite(x) && (!std::isfinite(best) || (max ? x > best : x < best))) best = x;
   return best;
 }

@@ -6,11 +6,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <set>
-#include <sstream>
 
+#include "dem/ringshear/case_record.hpp"
 #include "study/report_sections.hpp"
 #include "study/sweep.hpp"
 
@@ -55,38 +54,25 @@ void add_prep_porosity(StudyData& s) {
       c.metrics[kPrepPorosity] = c.status_rec.prep_porosity_settled;
 }
 
-// "section.key = value" lines of a config.toml (comments and blank lines dropped).
-std::map<std::string, std::string> config_lines(const std::string& path) {
+// "section.key" -> value as config.toml writes it, of a case's configuration (empty without one).
+std::map<std::string, std::string> config_values(const CaseData& c) {
   std::map<std::string, std::string> out;
-  std::ifstream in(path);
-  std::string line, section;
-  while (std::getline(in, line)) {
-    const auto hash = line.find('#');
-    if (hash != std::string::npos && line.find('"') == std::string::npos) line.resize(hash);
-    while (!line.empty() && (line.back() == ' ' || line.back() == '\r')) line.pop_back();
-    if (line.empty()) continue;
-    if (line[0] == '[') {
-      section = line.substr(1, line.find(']') - 1);
-      continue;
-    }
-    const auto eq = line.find(" = ");
-    if (eq == std::string::npos) continue;
-    out[section + "." + line.substr(0, eq)] = line.substr(eq + 3);
-  }
+  if (c.config)
+    for (auto& [k, v] : dem::ringshear::config_entries(*c.config)) out.emplace(std::move(k), std::move(v));
   return out;
 }
 
-// What a variant changes, from its cases' config.toml against their base cases' (the keys whose value
-// differs in any pair).
+// What a variant changes: the keys whose value differs between its cases' configurations and their base
+// cases' in any pair (a pair without both configurations is not compared).
 std::string changed_keys(const StudyData& s, const std::string& v,
                          const std::map<std::string, const CaseData*>& base) {
   std::map<std::string, std::set<std::string>> diff;
   for (const auto& c : s.cases) {
     if (variant_of(c) != v) continue;
     const auto b = base.find(base_id(c));
-    if (b == base.end()) continue;
-    const auto cv = config_lines(s.dir + "/" + c.id + "/config.toml");
-    const auto bv = config_lines(s.dir + "/" + b->second->id + "/config.toml");
+    if (b == base.end() || !c.config || !b->second->config) continue;
+    const auto cv = config_values(c);
+    const auto bv = config_values(*b->second);
     for (const auto& [k, x] : cv) {
       const auto it = bv.find(k);
       if (it == bv.end() || it->second != x)
@@ -342,10 +328,12 @@ std::string section_variants(const Context& ctx, const NoiseSource& noise, const
       const auto it = cell.find({b->id, variants[k]});
       if (it == cell.end() || it->second->series.empty()) continue;
       Curve cq{variants[k], {}, {}, palette(k), k == 0 ? 1 : 1 + static_cast<int>(k % 4), k == 0 ? 3.0 : 1.5};
-      for (double g : it->second->series.numbers("shear_strain")) cq.x.push_back(100.0 * g);
+      for (const auto& x : it->second->series) cq.x.push_back(100.0 * x.shear_strain);
       Curve cv = cq;
-      for (double y : it->second->series.numbers("q_kPa")) cq.y.push_back(y);
-      for (double y : it->second->series.numbers("vol_strain")) cv.y.push_back(y);
+      for (const auto& x : it->second->series) {
+        cq.y.push_back(x.q_kPa);
+        cv.y.push_back(x.vol_strain);
+      }
       pq.curves.push_back(std::move(cq));
       pv.curves.push_back(std::move(cv));
     }

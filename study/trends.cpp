@@ -179,11 +179,11 @@ Check within(const std::string& id, const std::string& name, const Stat& v, doub
 double final_gamma(const CaseData& c) {
   const double g = c.metric("final_shear_strain");
   if (std::isfinite(g) || c.series.empty()) return g;
-  return c.series.number(c.series.rows.size() - 1, "shear_strain");
+  return c.series.back().shear_strain;
 }
 
 double first(const CaseData& c, const std::string& col) {
-  return c.series.empty() ? kUnknown : c.series.number(0, col);
+  return c.series.empty() ? kUnknown : c.series.front().get(col);
 }
 
 double post_peak_drop(const CaseData& c) {
