@@ -281,11 +281,13 @@ void write_result_tables(const Evaluator& ev, const CalibrationResult& r, const 
   const Settings& s = ev.settings();
   const auto& T = ev.targets().targets;
   const std::size_t n = s.free.size();
-  std::string p = "key,name,lo,hi,start,best,std_error\n";
+  // value: the best point; truth: the known answer of a synthetic recovery (empty when not given)
+  std::string p = "key,name,value,std_error,truth,lo,hi,start\n";
   for (std::size_t k = 0; k < n; ++k) {
     const double se = r.uncertainty.std_error.size() > k ? r.uncertainty.std_error[k] : std::nan("");
-    p += s.free[k].key + "," + s.free[k].name() + "," + g(s.free[k].lo) + "," + g(s.free[k].hi) + "," +
-         g(r.start[k]) + "," + g(r.best[k]) + "," + g(se) + "\n";
+    p += s.free[k].key + "," + s.free[k].name() + "," + g(r.best[k]) + "," + g(se) + "," +
+         (std::isfinite(s.free[k].truth) ? g(s.free[k].truth) : "") + "," + g(s.free[k].lo) + "," +
+         g(s.free[k].hi) + "," + g(r.start[k]) + "\n";
   }
   common::write_file_atomic(dir + "/parameters.csv", p);
   std::string f = "line,case,metric,target,sigma,simulated,residual,normalised_residual,noise_sd\n";

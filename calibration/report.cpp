@@ -117,8 +117,9 @@ CalibData load_calibration(const std::string& dir, std::vector<std::string>& war
   if (d.have_params) {
     for (std::size_t r = 0; r < p.rows.size(); ++r)
       d.params.push_back({p.cell(r, "key"), p.cell(r, "name").empty() ? p.cell(r, "key") : p.cell(r, "name"),
-                          p.number(r, "lo"), p.number(r, "hi"), p.number(r, "start"), p.number(r, "best"),
-                          p.number(r, "std_error")});
+                          p.number(r, "lo"), p.number(r, "hi"), p.number(r, "start"),
+                          p.has("value") ? p.number(r, "value") : p.number(r, "best"),  // "best": older files
+                          p.number(r, "std_error"), p.number(r, "truth")});
   } else {
     const double nan = std::nan("");
     for (const auto& k : d.evals.free_keys) d.params.push_back({k, k, nan, nan, nan, nan, nan});
@@ -455,6 +456,14 @@ void write_calibration_report(const std::string& calib_dir, const std::string& r
   const std::string tail = section_tolerances(d) + section_provenance(d);
   md += section_warnings(d, warn) + tail;
   common::write_file_atomic(report_path, md);
+  // the report's numbers beside it (reports/<name>/parameters.csv, fit.csv): a committed report carries
+  // the data it was made from
+  for (const char* f : {"parameters.csv", "fit.csv"}) {
+    const fs::path from = fs::path(calib_dir) / f;
+    if (!fs::exists(from)) continue;
+    fs::create_directories(fig_dir);
+    common::write_file_atomic((fs::path(fig_dir) / f).string(), common::read_text(from.string()));
+  }
   if (warnings)
     for (const auto& w : warn) *warnings += w + "\n";
 }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -18,7 +19,8 @@ const std::vector<std::string>& section_headings();
 
 struct Param {
   std::string key, name;
-  double lo, hi, start, best, std_error;  // NaN where unknown
+  double lo, hi, start, best, std_error;                    // NaN where unknown
+  double truth = std::numeric_limits<double>::quiet_NaN();  // a synthetic recovery's known answer
 };
 
 // A calibration directory (see calibrate.hpp and objective.hpp for the writers).

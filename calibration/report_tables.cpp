@@ -46,11 +46,52 @@ std::string section_parameters(const CalibData& d) {
   o += "Bounds, start and best point of every free parameter (parameters.csv). ±1σ is the linearised "
        "(Gauss–Newton) standard error at the best point (section 7), — when the sensitivities were not "
        "computed; the relative error is σ/|best|.\n\n";
-  o +=
-      md_header({"parameter", "key", "lower bound", "upper bound", "start", "best", "±1σ", "relative error"});
-  for (const auto& p : d.params)
-    o += md_row({p.name, code(p.key), num(p.lo), num(p.hi), num(p.start), num(p.best), num(p.std_error, 3),
-                 rel_error(p.std_error, p.best)});
+  bool truths = false;
+  for (const auto& p : d.params) truths = truths || std::isfinite(p.truth);
+  std::vector<std::string> head{"parameter", "key", "lower bound",    "upper bound", "start",
+                                "best",      "±1σ", "relative error", "σ / range"};
+  if (truths) head.insert(head.end(), {"truth", "(best − truth)/σ"});
+  o += md_header(head);
+  for (const auto& p : d.params) {
+    const double range = p.hi - p.lo;
+    std::vector<std::string> row{
+        p.name,
+        code(p.key),
+        num(p.lo),
+        num(p.hi),
+        num(p.start),
+        num(p.best),
+        num(p.std_error, 3),
+        rel_error(p.std_error, p.best),
+        std::isfinite(p.std_error) && range > 0 ? fmt::format("{:.1f} %", 100.0 * p.std_error / range) : "—"};
+    if (truths) {
+      row.push_back(num(p.truth));
+      row.push_back(std::isfinite(p.truth) && p.std_error > 0
+                        ? fmt::format("{:+.2f}", (p.best - p.truth) / p.std_error)
+                        : "—");
+    }
+    o += md_row(row);
+  }
+  if (truths) {
+    // the synthetic recovery's criteria (issue #12): the truth within 2 standard errors, and each standard
+    // error at most 10 % of its range; stated, not tuned
+    std::string within, sharp;
+    bool all_within = true, all_sharp = true;
+    for (const auto& p : d.params) {
+      if (!std::isfinite(p.truth)) continue;
+      const bool w = std::isfinite(p.std_error) && std::abs(p.best - p.truth) <= 2.0 * p.std_error;
+      const bool s = std::isfinite(p.std_error) && p.std_error <= 0.1 * (p.hi - p.lo);
+      all_within = all_within && w;
+      all_sharp = all_sharp && s;
+      within += fmt::format("{}{} {}", within.empty() ? "" : ", ", p.name, w ? "yes" : "no");
+      sharp += fmt::format("{}{} {}", sharp.empty() ? "" : ", ", p.name, s ? "yes" : "no");
+    }
+    o += fmt::format(
+        "\n**Recovery** (the targets were made by the model at the truth): the truth within 2 standard "
+        "errors "
+        "of the best point: {} ({}); each standard error at most 10 % of its range: {} ({}).\n",
+        all_within ? "**yes**" : "**no**", within, all_sharp ? "**yes**" : "**no**", sharp);
+  }
   return o + "\n";
 }
 

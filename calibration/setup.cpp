@@ -175,6 +175,7 @@ void read_settings_file(const std::string& path, Settings& s) {
     if (f.key.empty()) throw InputError(path, f.line, "calibration.free.key", "missing key");
     f.lo = t.required_number("lo");
     f.hi = t.required_number("hi");
+    if (t.has("truth")) f.truth = t.number("truth", 0.0);
     if (t.has("start")) {
       f.start = t.number("start", 0.0);
       f.start_given = true;

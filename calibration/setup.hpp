@@ -26,6 +26,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -63,6 +64,9 @@ struct FreeParam {
   double lo = 0, hi = 1;
   double start = 0;  // NaN until resolved (base value clipped into the bounds, or mid-range)
   bool start_given = false;
+  // The known answer of a synthetic recovery (targets made by the model at these values; NaN: unknown).
+  // Only reported: the report says whether the best point lies within 2 standard errors of it.
+  double truth = std::numeric_limits<double>::quiet_NaN();
   std::string origin;  // where it was given (for errors)
   int line = 0;
   std::string name() const;  // short name for tables: "mu", "mu_r", "ball_wall.mu", or the key's last part

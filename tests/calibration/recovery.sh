@@ -63,8 +63,8 @@ done
 echo "3. killed after $killed evaluations; the rerun recomputed none of them"
 
 # 4. recovered parameters
-best=$(grep '^contact.ball_ball.mu,' "$work/cal/parameters.csv" | cut -d, -f6)
-bestr=$(grep '^contact.ball_ball.mu_r,' "$work/cal/parameters.csv" | cut -d, -f6)
+best=$(grep '^contact.ball_ball.mu,' "$work/cal/parameters.csv" | cut -d, -f3)
+bestr=$(grep '^contact.ball_ball.mu_r,' "$work/cal/parameters.csv" | cut -d, -f3)
 evals=$(( $(wc -l < "$work/cal/evaluations.csv") - 1 ))
 J=$(grep '^J_best,' "$work/cal/result.csv" | cut -d, -f2)
 echo "4. recovered mu = $best (true 0.5), mu_r = $bestr (true 0.25), J = $J after $evals evaluations"
@@ -77,12 +77,12 @@ awk -v a="$bestr" -v t="$tol_mur" 'BEGIN { exit !(a - 0.25 <= t && 0.25 - a <= t
 # central-difference point may add new ones after them)
 ran=$(awk -F, -v n="$evals" 'NR > 1 && NR <= n + 1 { s += $8 } END { print s + 0 }' "$work/cal/evaluations.csv")
 [ "$ran" = "0" ] || fail "the sensitivity run recomputed $ran simulations of the first $evals evaluations"
-best=$(grep '^contact.ball_ball.mu,' "$work/cal/parameters.csv" | cut -d, -f6)
-bestr=$(grep '^contact.ball_ball.mu_r,' "$work/cal/parameters.csv" | cut -d, -f6)
+best=$(grep '^contact.ball_ball.mu,' "$work/cal/parameters.csv" | cut -d, -f3)
+bestr=$(grep '^contact.ball_ball.mu_r,' "$work/cal/parameters.csv" | cut -d, -f3)
 echo "   after the sensitivity run ($(grep '^restarts,' "$work/cal/result.csv" | cut -d, -f2) restart(s)): mu = $best, mu_r = $bestr, J = $(grep '^J_best,' "$work/cal/result.csv" | cut -d, -f2)"
 awk -v a="$best" -v t="$tol_mu" 'BEGIN { exit !(a - 0.5 <= t && 0.5 - a <= t) }' || fail "mu = $best not within $tol_mu of 0.5"
 awk -v a="$bestr" -v t="$tol_mur" 'BEGIN { exit !(a - 0.25 <= t && 0.25 - a <= t) }' || fail "mu_r = $bestr not within $tol_mur of 0.25"
-se=$(grep '^contact.ball_ball.mu,' "$work/cal/parameters.csv" | cut -d, -f7)
+se=$(grep '^contact.ball_ball.mu,' "$work/cal/parameters.csv" | cut -d, -f4)
 [ -n "$se" ] || fail "no standard error for mu"
 report="$work/reports/calibration-targets.md"
 for h in "Objective" "Parameters" "Fit" "Sensitivity" "Correlation" "Morris" "Warnings" "Provenance"; do

@@ -323,7 +323,8 @@ TEST_CASE("calibration report: figures drawn by gnuplot", "[report]") {
                         "sensitivity.svg", "morris.svg"})
     CHECK(fs::exists(report.parent_path() / "calibration-synth" / f));
   for (const auto& e : fs::directory_iterator(report.parent_path() / "calibration-synth"))
-    CHECK(e.path().extension() == ".svg");  // no temporary files left behind
+    CHECK((e.path().extension() == ".svg" || e.path().filename() == "parameters.csv" ||
+           e.path().filename() == "fit.csv"));  // no temporary files left behind (the data beside them)
   fs::remove_all(root);
 }
 
@@ -346,8 +347,9 @@ TEST_CASE("calibration report: a failing gnuplot becomes a warning per figure", 
   CHECK(has(warnings, "figure objective.svg not drawn: gnuplot failed (exit 3): fake gnuplot: broken"));
   CHECK(image_links(md).empty());
   CHECK(has(section(md, 8), "- figure morris.svg not drawn: gnuplot failed (exit 3)"));
-  if (fs::exists(root / "reports" / "calibration-synth"))  // no temporary files left by a failed gnuplot
-    CHECK(fs::is_empty(root / "reports" / "calibration-synth"));
+  // no temporary files left by a failed gnuplot: only the data the report copies beside it
+  for (const auto& e : fs::directory_iterator(root / "reports" / "calibration-synth"))
+    CHECK((e.path().filename() == "parameters.csv" || e.path().filename() == "fit.csv"));
   fs::remove_all(root);
 }
 
@@ -392,4 +394,31 @@ TEST_CASE("evaluations.csv: one module writes and reads it", "[report]") {
   CHECK(std::isnan(back->value(0, "contact.ball_wall.mu")));
   CHECK(calib::evaluations_csv(*back) == text);
   CHECK_FALSE(calib::parse_evaluations_csv("eval,purpose,J\n1,start,3\n"));
+}
+
+TEST_CASE("calibration report: a recovery's truth, the criteria of issue #12, the data beside the report",
+          "[report]") {
+  ::setenv("RINGSHEAR_NO_GNUPLOT", "1", 1);
+  const fs::path root = temp_root("truth");
+  const fs::path dir = make_calibration(root);
+  // this build's columns: value is the best point; mu recovered within 2 sigma (0.55 vs 0.5, sigma 0.05:
+  // +1.00), mu_r not (0.25 vs 0.35, sigma 0.02: -5.00); sigma / range 6.25 % and 2.86 %
+  put(dir / "parameters.csv",
+      "key,name,value,std_error,truth,lo,hi,start\ncontact.ball_ball.mu,mu,0.55,0.05,0.5,0.2,1,0.3\n"
+      "contact.ball_ball.mu_r,mu_r,0.25,0.02,0.35,0,0.7,0.05\n");
+  const fs::path report = root / "reports" / "calibration-synth.md";
+  calib::write_calibration_report(dir.string(), report.string(), nullptr);
+  ::unsetenv("RINGSHEAR_NO_GNUPLOT");
+  const std::string md = slurp(report);
+  INFO(section(md, 2));
+  CHECK(
+      has(md, "| mu | `contact.ball_ball.mu` | 0.2 | 1 | 0.3 | 0.55 | 0.05 | 9.09 % | 6.2 % | 0.5 | +1.00 |"));
+  CHECK(has(md, "| 0.35 | -5.00 |"));
+  CHECK(has(md,
+            "the truth within 2 standard errors of the best point: **no** (mu yes, mu_r no); each standard "
+            "error at most 10 % of its range: **yes** (mu yes, mu_r yes)"));
+  // parameters.csv and fit.csv copied beside the report, unchanged
+  CHECK(slurp(root / "reports" / "calibration-synth" / "parameters.csv") == slurp(dir / "parameters.csv"));
+  CHECK(slurp(root / "reports" / "calibration-synth" / "fit.csv") == slurp(dir / "fit.csv"));
+  fs::remove_all(root);
 }
