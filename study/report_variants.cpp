@@ -71,8 +71,13 @@ std::string changed_keys(const StudyData& s, const std::string& v,
     if (variant_of(c) != v) continue;
     const auto b = base.find(base_id(c));
     if (b == base.end() || !c.config || !b->second->config) continue;
-    const auto cv = config_values(c);
-    const auto bv = config_values(*b->second);
+    auto cv = config_values(c);
+    auto bv = config_values(*b->second);
+    // the keys that cannot change a result (they name the outputs, or pace the log)
+    for (const char* k : {"case.name", "output.progress_seconds"}) {
+      cv.erase(k);
+      bv.erase(k);
+    }
     for (const auto& [k, x] : cv) {
       const auto it = bv.find(k);
       if (it == bv.end() || it->second != x)
@@ -278,10 +283,14 @@ std::string section_variants(const Context& ctx, const NoiseSource& noise, const
   o += "**What the experiments show** (generated from the table: a change of verdict is in bold above):\n\n";
   for (std::size_t r : shown_rows) {
     const TrendResult& b = results[0][r];
-    std::vector<std::string> to_agree, away, other;
+    std::vector<std::string> to_agree, away, other, lacking;
     for (std::size_t k = 1; k < variants.size(); ++k) {
       if (r >= results[k].size() || results[k][r].verdict == b.verdict) continue;
       const Verdict v = results[k][r].verdict;
+      if (v == Verdict::not_applicable) {  // the variant lacks the cases (not run, or failed)
+        lacking.push_back("`" + variants[k] + "`");
+        continue;
+      }
       const std::string name = "`" + variants[k] + "` (" + short_verdict(v) + ")";
       if (v == Verdict::agrees)
         to_agree.push_back(name);
@@ -302,9 +311,11 @@ std::string section_variants(const Context& ctx, const NoiseSource& noise, const
     } else if (!to_agree.empty()) {
       line += "Reproduced only with " + list(to_agree) + ".";
     } else {
-      line += "Not reproduced by any tested factor";
+      line += b.verdict == Verdict::disagrees ? "Not reproduced by any tested factor"
+                                              : "Not reproduced beyond noise by any tested factor";
       line += other.empty() ? "." : "; the verdict moves with " + list(other) + ".";
     }
+    if (!lacking.empty()) line += " Not judged for " + list(lacking) + " (its cases are missing).";
     o += line + "\n";
   }
   o += "\nThe evidence behind each variant's verdicts (the values compared), for the findings the base "

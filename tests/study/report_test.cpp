@@ -487,9 +487,12 @@ fs::path make_variant_study(const fs::path& root) {
     fs::create_directories(cd);
     std::string row = s.id + ",complete,," + num(s.rate) + "," + num(s.sigma) + "," + num(s.mu_r) + "," + v;
     put(cd / "status.csv", status_csv(s, "complete", ""));
-    put(cd / "config.toml", config_toml(s) + (v == "rr"     ? "[preparation]\ndeposit_ball_ball_mu_r = 0.35\n"
-                                              : v == "same" ? "[numerics]\nskin_factor = 0.25\n"
-                                                            : ""));
+    std::string cfg = config_toml(s) + (v == "rr"     ? "[preparation]\ndeposit_ball_ball_mu_r = 0.35\n"
+                                        : v == "same" ? "[numerics]\nskin_factor = 0.25\n"
+                                                      : "");
+    // a variant study named differently from the study its base cases came from: not a difference
+    if (v != "base") cfg.replace(cfg.find("\"synthetic\""), 11, "\"variants\"");
+    put(cd / "config.toml", cfg);
     const auto ts = series(s);
     const auto m = dem::ringshear::compute_metrics(ts, 0.05);
     m.visit_fields([&](const char*, const double& x, const char*) { row += "," + num(x); });
@@ -544,6 +547,7 @@ TEST_CASE("study report with variants: the base cases in the trends, each varian
   REQUIRE(rr.size() == 3);
   CHECK(rr[1].find("`preparation.deposit_ball_ball_mu_r` = 0.35 (unset in base)") != std::string::npos);
   CHECK(rr[2] == "HR-200-RF, LR-200-RF");
+  CHECK(rr[1].find("case.name") == std::string::npos);
   CHECK(row_with(md, "| `same` | `")[1].find("`numerics.skin_factor` = 0.25") != std::string::npos);
   // the verdicts per variant: rr (RF cases changed, the ideal spheres from the base) reproduces the finding
   const auto v = row_with(md, "| 3 | RF contracts more |");
