@@ -710,6 +710,7 @@ void wall_load_sums(StepContext& c) {
   std::vector<Wall>& walls = c.w.walls;
   const Index nblk = (n + kWallBlock - 1) / kWallBlock;
   const std::size_t nw = walls.size();
+  if (nw == 0) return;  // nothing to sum (and &part[0] of an empty vector would be undefined)
   auto& part = nb.wall_block_load;
   if (part.size() != static_cast<std::size_t>(nblk) * nw)
     part.assign(static_cast<std::size_t>(nblk) * nw, {});
