@@ -8,8 +8,10 @@
 
 #include "calibration/targets.hpp"
 #include "dem/common/csv.hpp"
+#include "dem/ringshear/case_record.hpp"
 #include "dem/ringshear/config_toml.hpp"
 #include "dem/ringshear/provenance.hpp"
+#include "study/summary.hpp"
 
 namespace calib {
 
@@ -28,12 +30,15 @@ struct CaseValues {
 // The complete cases of a study grouped by (normal stress, rate, specimen), in order of first appearance.
 std::vector<CaseValues> read_cases(const std::string& dir, const std::vector<std::string>& metrics,
                                    const std::string& only) {
-  const common::CsvTable sum = common::read_csv(dir + "/summary.csv");
+  const study::Summary sum = study::read_summary(dir + "/summary.csv");
   std::vector<CaseValues> out;
-  for (std::size_t r = 0; r < sum.rows.size(); ++r) {
-    if (sum.cell(r, "status") != "complete") continue;
-    const std::string id = sum.cell(r, "case_id");
-    const auto cfg = dem::ringshear::read_config(dir + "/" + id + "/config.toml");
+  for (const study::SummaryRow& row : sum.rows) {
+    if (row.status != dem::ringshear::RunStatus::complete) continue;
+    const std::string& id = row.case_id;
+    const auto cfg =
+        *dem::ringshear::read_case_dir(dir + "/" + id, nullptr, dem::ringshear::case_parts::kConfig,
+                                       dem::ringshear::case_parts::kConfig)
+             .config;
     const bool rf = cfg.contact.ball_ball.mu_r > 0 && cfg.contact.rolling != dem::RollingModel::none;
     TargetCase c{cfg.loading.normal_stress * 1e-3, cfg.loading.shear_rate,
                  rf ? SpecimenKind::RF : SpecimenKind::SP};
@@ -60,7 +65,7 @@ std::vector<CaseValues> read_cases(const std::string& dir, const std::vector<std
     }
     it->ids.push_back(id);
     for (std::size_t k = 0; k < metrics.size(); ++k)
-      if (const double v = sum.number(r, canonical_metric(metrics[k])); std::isfinite(v))
+      if (const double v = row.metric(canonical_metric(metrics[k])); std::isfinite(v))
         it->values[k].push_back(v);
   }
   return out;

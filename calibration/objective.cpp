@@ -152,10 +152,6 @@ std::vector<double> Evaluator::base_values() const {
   return v;
 }
 
-std::string Evaluator::cases_dir() const {
-  return run_.out_root + "/" + kPlanName;
-}
-
 rs::Overrides Evaluator::case_overrides(std::size_t c, const std::vector<double>& p, int seed_offset) const {
   const TargetCase& tc = cases_[c];
   const rs::RingShearConfig& ref = reference_[c];
@@ -251,24 +247,14 @@ std::vector<Evaluation> Evaluator::run_batch(const std::vector<std::pair<std::ve
   sims_ += ran;
   wall_ += wall;
 
-  // metrics of every case of the batch
+  // metrics of every case of the batch, from the records the study returns
   std::map<std::string, rs::Metrics> metrics;
   std::map<std::string, std::string> failures;
-  for (const auto& sc : plan.cases) {
-    const std::string d = cases_dir() + "/" + sc.id;
-    rs::CaseStatus st;  // RunStatus::missing without a status.csv
-    st.status = rs::RunStatus::missing;
-    std::optional<rs::Metrics> m;
-    try {
-      if (const auto r = rs::read_case_status(d)) st = *r;
-    } catch (const std::exception&) {
-    }
-    if (st.complete()) m = rs::read_case_metrics(d);  // throws FileError when unreadable
-    if (!st.complete() || !m) {
-      failures[sc.id] = st.text("status") + (st.reason.empty() ? "" : ": " + st.reason);
-      continue;
-    }
-    metrics[sc.id] = *m;
+  for (const study::CaseOutcome& o : so.records) {
+    if (o.complete())
+      metrics[o.id] = *o.record.metrics;
+    else
+      failures[o.id] = o.state_text();
   }
   int left = ran;  // the cases run are attributed to the first evaluations that needed them
   for (auto& ev : evs) {

@@ -64,7 +64,6 @@ class Evaluator {
   const std::vector<TargetCase>& cases() const { return cases_; }
   const std::vector<Evaluation>& history() const { return history_; }
   std::vector<double> base_values() const;                   // the free keys' values in the base config
-  std::string cases_dir() const;                             // where the case directories are
   std::vector<std::string> notes() const { return notes_; }  // choices made, for the report
   int simulations() const { return sims_; }
   double wall_s() const { return wall_; }

@@ -95,7 +95,11 @@ StudyOutcome run_study_mpi(const Plan& plan, const RunOptions& opt) {
     }
     // every rank returns only once every case is finished (a caller on any rank may read the results)
     MPI_Barrier(MPI_COMM_WORLD);
-    return {};
+    StudyOutcome w;
+    w.study_dir = study_dir;
+    w.cases = static_cast<int>(plan.cases.size());
+    w.records = read_outcomes(plan, study_dir);
+    return w;
   }
 
   // rank 0: coordinator and the study table's only writer
@@ -195,6 +199,7 @@ StudyOutcome run_study_mpi(const Plan& plan, const RunOptions& opt) {
   write_summary();
   out.complete += out.cached;
   MPI_Barrier(MPI_COMM_WORLD);
+  out.records = read_outcomes(plan, study_dir);
   return out;
 }
 

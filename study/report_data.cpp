@@ -14,9 +14,7 @@
 
 namespace study {
 
-using common::CsvTable;
 using common::parse_number;
-using common::read_csv;
 using common::read_key_values;
 
 namespace fs = std::filesystem;
@@ -24,33 +22,15 @@ namespace fs = std::filesystem;
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-bool is_metric(const std::string& name) {
-  const auto& m = dem::ringshear::metric_names();
-  return std::find(m.begin(), m.end(), name) != m.end();
-}
-
-// Axis columns when study.csv does not list them: between "reason" and the first metric.
-std::vector<std::string> axes_from_header(const CsvTable& t) {
-  std::vector<std::string> axes;
-  const int r = t.column("reason");
-  if (r < 0) return axes;
-  for (std::size_t k = static_cast<std::size_t>(r) + 1; k < t.header.size() && !is_metric(t.header[k]); ++k)
-    axes.push_back(t.header[k]);
-  return axes;
-}
-
-CaseData case_from_summary(const CsvTable& t, std::size_t row, const std::vector<std::string>& axes) {
+CaseData case_from_summary(const SummaryRow& row, const std::vector<std::string>& axes) {
   CaseData c;
-  c.id = t.cell(row, "case_id");
-  c.status = t.cell(row, "status");
-  c.reason = t.cell(row, "reason");
-  for (const auto& a : axes) c.axes.emplace_back(a, t.cell(row, a));
-  for (std::size_t k = 0; k < t.header.size(); ++k) {
-    const std::string& v = k < t.rows[row].size() ? t.rows[row][k] : std::string();
-    c.summary[t.header[k]] = v;
-    const double x = parse_number(v);
-    if (is_metric(t.header[k]) && std::isfinite(x)) c.metrics[t.header[k]] = x;
-  }
+  c.id = row.case_id;
+  c.status = row.text("status");
+  c.reason = row.reason;
+  for (const auto& a : axes) c.axes.emplace_back(a, row.axis(a));
+  for (const auto& name : dem::ringshear::metric_names())
+    if (const double x = row.metric(name); std::isfinite(x)) c.metrics[name] = x;
+  c.summary = row;
   return c;
 }
 
@@ -83,7 +63,7 @@ void fill_factors(CaseData& c) {
   fill(c.sigma_kPa, axis_number(c, kStressKey));
   fill(c.mu_r, axis_number(c, kMuRKey));
   fill(c.seed, axis_number(c, "case.seed"));
-  if (const auto it = c.summary.find("seed"); it != c.summary.end()) fill(c.seed, parse_number(it->second));
+  if (c.summary && c.summary->seed) fill(c.seed, static_cast<double>(*c.summary->seed));
   for (const auto& [k, v] : c.axes)
     if (k == kRollingKey) c.rolling_model = v;
   const auto tok = common::split_nonempty(c.id, '-');
@@ -142,8 +122,8 @@ double CaseData::metric(const std::string& name) const {
 }
 
 std::string CaseData::info(const std::string& key) const {
-  const auto it = summary.find(key);
-  if (it != summary.end() && !it->second.empty()) return it->second;
+  if (summary)
+    if (std::string v = summary->text(key); !v.empty()) return v;
   return status_rec.text(key);
 }
 
@@ -170,14 +150,20 @@ StudyData load_study(const std::string& dir, std::vector<std::string>& warnings)
   if (base.empty()) base = d.parent_path().filename().string();
   s.name = s.info.get("name", base);
   s.axes = common::split_nonempty(s.info.get("axes"), ';');
+  std::optional<Summary> table;
   if (fs::exists(d / "summary.csv")) {
-    const CsvTable t = read_csv((d / "summary.csv").string());
-    if (s.axes.empty()) s.axes = axes_from_header(t);
-    for (std::size_t r = 0; r < t.rows.size(); ++r) {
-      s.cases.push_back(case_from_summary(t, r, s.axes));
+    try {
+      table = read_summary((d / "summary.csv").string());
+    } catch (const std::exception& e) {
+      warnings.push_back(std::string(e.what()) + ": cases found from their directories");
     }
   } else {
     warnings.push_back("no summary.csv in " + dir + ": cases found from their directories");
+  }
+  if (table) {
+    if (s.axes.empty()) s.axes = table->axes;
+    for (const SummaryRow& row : table->rows) s.cases.push_back(case_from_summary(row, s.axes));
+  } else {
     std::vector<std::string> ids;
     if (fs::is_directory(d))
       for (const auto& e : fs::directory_iterator(d))
@@ -185,7 +171,7 @@ StudyData load_study(const std::string& dir, std::vector<std::string>& warnings)
           ids.push_back(e.path().filename().string());
     std::sort(ids.begin(), ids.end());
     for (const auto& id : ids) s.cases.push_back(blank_case(id));
-    if (ids.empty()) throw std::runtime_error("no summary.csv and no case directories in " + dir);
+    if (ids.empty()) throw std::runtime_error("no readable summary.csv and no case directories in " + dir);
   }
   for (auto& c : s.cases) load_case_files(d / c.id, c, warnings);
   return s;

@@ -13,6 +13,7 @@
 
 #include "dem/common/csv.hpp"
 #include "dem/ringshear/case_record.hpp"
+#include "study/summary.hpp"
 
 namespace study {
 
@@ -27,7 +28,7 @@ struct CaseData {
   std::string id, status, reason;
   std::vector<std::pair<std::string, std::string>> axes;  // study axis order, values as written
   std::map<std::string, double> metrics;                  // NaN-free: only metrics with a value
-  std::map<std::string, std::string> summary;             // every summary.csv cell of this case
+  std::optional<SummaryRow> summary;                      // its summary.csv row
   dem::ringshear::CaseStatus status_rec;                  // status.csv
   std::optional<dem::ringshear::RingShearConfig> config;  // config.toml (empty if absent or unreadable)
   std::vector<dem::ringshear::Sample> series;             // timeseries.csv (empty if absent)
@@ -54,7 +55,8 @@ struct StudyData {
 };
 
 // Reads the study directory; what is missing or malformed becomes a line in `warnings`.
-// Throws std::runtime_error only when the directory has neither summary.csv nor case directories.
+// Throws std::runtime_error only when the directory has neither a readable summary.csv nor case directories
+// (an unreadable one is a warning, and the cases are then found from their directories).
 StudyData load_study(const std::string& dir, std::vector<std::string>& warnings);
 
 // Linear interpolation of column y at x in column x (sorted ascending); NaN outside or absent.

@@ -29,6 +29,7 @@
 #include "dem/ringshear/specimen.hpp"
 #include "study/case_state.hpp"
 #include "study/housekeeping.hpp"
+#include "study/summary.hpp"
 
 namespace study {
 
@@ -125,52 +126,77 @@ std::string fmt_time(double s) {
 }  // namespace
 
 std::string build_summary(const Plan& plan, const std::string& study_dir) {
-  const auto metrics = rs::metric_names();
-  std::string o = "case_id,status,reason";
-  for (const auto& a : plan.axes) o += "," + a;
-  for (const auto& m : metrics) o += "," + m;
-  // machine-dependent columns last, so that results can be compared without them
-  o += ",config_hash,specimen_key,seed,dt_s,commit,wall_s,threads\n";
+  Summary sum;
+  sum.axes = plan.axes;
   for (const Case& c : plan.cases) {
     const std::string d = case_dir(study_dir, c);
     const auto rec = rs::read_case_status(d);
     const rs::CaseStatus st = rec ? *rec : rs::CaseStatus{};
+    SummaryRow row;
+    row.case_id = c.id;
     rs::RunStatus status = st.status.value_or(rs::RunStatus::pending);
     if (status == rs::RunStatus::complete && st.config_hash != c.config_hash) status = rs::RunStatus::stale;
     // metrics.csv only (small): its values go into the table; timeseries.csv is verified before a run
     if (status == rs::RunStatus::complete &&
         case_state(d, c.config_hash, nullptr, false) == CaseState::corrupt)
       status = rs::RunStatus::corrupt;
-    o += common::csv_cell(c.id) + "," + rs::to_string(status) + "," + common::csv_cell(st.reason);
-    for (const auto& a : plan.axes) {
-      std::string v;
+    row.status = status;
+    row.reason = st.reason;
+    for (const auto& a : plan.axes)
       for (const auto& [k, x] : c.axis_values)
-        if (k == a) v = common::unquote(x);
-      o += "," + common::csv_cell(v);
-    }
-    std::optional<rs::Metrics> mv;
-    std::vector<std::string> absent;  // metrics the file lacks: empty cells, as for a case without metrics
+        if (k == a) row.axes.emplace_back(a, common::unquote(x));
     if (status == rs::RunStatus::complete) {
       try {
-        mv = rs::read_case_metrics(d, &absent);
+        // metrics the file lacks are empty cells, as for a case without metrics
+        row.metrics = rs::read_case_metrics(d, &row.absent);
       } catch (const std::exception&) {
       }
     }
-    if (mv)
-      mv->visit_fields([&](const char* k, const double& v, const char*) {
-        o += "," + (std::find(absent.begin(), absent.end(), k) != absent.end() ? "" : common::number_text(v));
-      });
-    else
-      for (std::size_t k = 0; k < metrics.size(); ++k) o += ",";
+    row.config_hash = c.config_hash;
+    row.specimen_key = c.specimen_key;
+    row.seed = c.config.seed;
+    row.dt_s = st.dt_s;
+    row.commit = st.commit;
     // the preparation counts only where this case did it (not taken from the specimen cache)
-    double wall = (st.prep_from_cache == 0.0 ? st.prep_wall_s : 0.0) + st.shear_wall_s;
-    if (!std::isfinite(wall)) wall = 0.0;
-    char wb[32];
-    std::snprintf(wb, sizeof wb, "%.1f", wall);
-    o += "," + c.config_hash + "," + c.specimen_key + "," + std::to_string(c.config.seed) + "," +
-         st.text("dt_s") + "," + st.commit + "," + wb + "," + st.text("threads") + "\n";
+    const double wall = (st.prep_from_cache == 0.0 ? st.prep_wall_s : 0.0) + st.shear_wall_s;
+    row.wall_s = std::isfinite(wall) ? wall : 0.0;
+    row.threads = st.threads;
+    sum.rows.push_back(std::move(row));
   }
-  return o;
+  return summary_csv(sum);
+}
+
+bool CaseOutcome::complete() const {
+  return problems.empty() && record.status && record.status->complete() &&
+         record.status->config_hash == config_hash && record.metrics.has_value();
+}
+
+std::string CaseOutcome::state_text() const {
+  if (complete()) return "complete";
+  if (!problems.empty()) return problems.front();
+  if (!record.status) return rs::to_string(rs::RunStatus::missing);
+  const rs::CaseStatus& st = *record.status;
+  if (st.complete() && st.config_hash != config_hash)
+    return "stale (finished with config " + st.config_hash + ", the plan's is " + config_hash + ")";
+  if (st.complete()) return dir + "/" + rs::case_files::kMetrics + " is missing";
+  return st.text("status") + (st.reason.empty() ? "" : ": " + st.reason);
+}
+
+std::vector<CaseOutcome> read_outcomes(const Plan& plan, const std::string& study_dir) {
+  std::vector<CaseOutcome> v;
+  v.reserve(plan.cases.size());
+  for (const Case& c : plan.cases) {
+    CaseOutcome o;
+    o.id = c.id;
+    o.dir = case_dir(study_dir, c);
+    o.config_hash = c.config_hash;
+    o.record = rs::read_case_dir(o.dir, &o.problems, rs::case_parts::kStatus);
+    // metrics only where the status says complete (a running case may hold an older metrics.csv)
+    if (o.problems.empty() && o.record.status && o.record.status->complete())
+      o.record.metrics = rs::read_case_dir(o.dir, &o.problems, rs::case_parts::kMetrics).metrics;
+    v.push_back(std::move(o));
+  }
+  return v;
 }
 
 bool launched_by_mpirun() {
@@ -230,6 +256,7 @@ StudyOutcome run_study(const Plan& plan, const RunOptions& opt) {
   if (todo.empty()) {
     out.complete = out.cached;
     log("all " + std::to_string(out.cases) + " cases cached; nothing to run");
+    out.records = read_outcomes(plan, out.study_dir);
     return out;
   }
 
@@ -388,6 +415,7 @@ StudyOutcome run_study(const Plan& plan, const RunOptions& opt) {
     }
   });
   out.complete += out.cached;
+  out.records = read_outcomes(plan, out.study_dir);
   return out;
 }
 

@@ -11,7 +11,9 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
+#include "dem/ringshear/case_record.hpp"
 #include "study/sweep.hpp"
 
 namespace study {
@@ -26,11 +28,30 @@ struct RunOptions {
   std::function<void(const std::string&)> status;  // transient status line
 };
 
+// One case of the plan as its directory records it once the study has run: its status and metrics
+// (read_case_dir; a file that does not exist leaves its member empty, one that cannot be read is a
+// problem naming the file). complete() when status.csv says complete for the plan's configuration and
+// metrics.csv was read.
+struct CaseOutcome {
+  std::string id;
+  std::string dir;
+  dem::ringshear::CaseRecord record;
+  std::vector<std::string> problems;
+  std::string config_hash;  // the plan's
+  bool complete() const;
+  // "complete", or why not: "failed: <reason>", "missing", "stale (config ...)", a problem
+  std::string state_text() const;
+};
+
 struct StudyOutcome {
   int cases = 0, complete = 0, failed = 0, cached = 0;
   std::string study_dir;
   std::string summary_csv;
+  std::vector<CaseOutcome> records;  // one per plan case, in plan order (every rank, under MPI)
 };
+
+// The plan's cases as their directories under study_dir record them (what run_study returns).
+std::vector<CaseOutcome> read_outcomes(const Plan& plan, const std::string& study_dir);
 
 // Serial/threaded runner (this process).
 StudyOutcome run_study(const Plan& plan, const RunOptions& opt);

@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -39,10 +40,14 @@ void write_file_atomic(const std::string& path, const std::string& content) {
 }
 
 std::string read_text(const std::string& path) {
+  // a directory opens as a stream on Linux and then reads as empty: refuse it by name
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw FileError("cannot read " + path + ": it is a directory");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FileError("cannot read " + path);
   std::ostringstream ss;
-  ss << in.rdbuf();
+  ss << in.rdbuf();  // an empty file sets ss's failbit, not in's: only a read error makes `in` bad
+  if (in.bad()) throw FileError("cannot read " + path + ": read error");
   return ss.str();
 }
 
