@@ -7,6 +7,8 @@
 #include <limits>
 #include <utility>
 
+#include "dem/common/enum_names.hpp"
+
 namespace dem {
 
 namespace {
@@ -81,24 +83,20 @@ std::string timestep_limit_error(double dt, double m_min, const ContactModel& m)
 }
 
 std::string_view to_string(DashpotMode m) {
-  for (auto& [name, v] : kDashpotModeNames)
-    if (v == m) return name;
-  return "?";
+  return common::name_of(kDashpotModeNames, m);
 }
 std::string_view to_string(RollingModel m) {
-  for (auto& [name, v] : kRollingModelNames)
-    if (v == m) return name;
-  return "?";
+  return common::name_of(kRollingModelNames, m);
 }
 DashpotMode dashpot_mode_from_string(std::string_view s) {
-  for (auto& [name, v] : kDashpotModeNames)
-    if (name == s) return v;
-  throw DemError("unknown dashpot mode '" + std::string(s) + "' (full, no_tension, slip, no_tension_slip)");
+  if (const auto v = common::value_named(kDashpotModeNames, s)) return *v;
+  throw DemError("unknown dashpot mode '" + std::string(s) + "' (" + common::name_list(kDashpotModeNames) +
+                 ")");
 }
 RollingModel rolling_model_from_string(std::string_view s) {
-  for (auto& [name, v] : kRollingModelNames)
-    if (name == s) return v;
-  throw DemError("unknown rolling model '" + std::string(s) + "' (none, rrlinear, constant_torque)");
+  if (const auto v = common::value_named(kRollingModelNames, s)) return *v;
+  throw DemError("unknown rolling model '" + std::string(s) + "' (" + common::name_list(kRollingModelNames) +
+                 ")");
 }
 
 }  // namespace dem

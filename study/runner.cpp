@@ -10,7 +10,6 @@
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -38,18 +37,6 @@ namespace rs = dem::ringshear;
 
 namespace {
 
-std::map<std::string, std::string> read_kv(const std::string& path) {
-  std::map<std::string, std::string> kv;
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);  // header
-  while (std::getline(in, line)) {
-    const auto c = line.find(',');
-    if (c != std::string::npos) kv[line.substr(0, c)] = line.substr(c + 1);
-  }
-  return kv;
-}
-
 std::string case_dir(const std::string& study_dir, const Case& c) {
   return study_dir + "/" + c.id;
 }
@@ -72,10 +59,12 @@ void write_study_meta(const Plan& plan, const std::string& study_dir) {
   std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
   // a rerun of the same study keeps the date and commit of the run that made it
   if (fs::exists(study_dir + "/study.csv")) {
-    auto old = read_kv(study_dir + "/study.csv");
-    if (old["cases"] == std::to_string(plan.cases.size()) &&
-        old["sweep_file"] == common::csv_cell(plan.sweep_file))
-      return;
+    try {
+      const common::KeyValues old = common::read_key_values(study_dir + "/study.csv");
+      if (old.get("cases") == std::to_string(plan.cases.size()) && old.get("sweep_file") == plan.sweep_file)
+        return;
+    } catch (const std::exception&) {  // unreadable: written again
+    }
   }
   const std::string meta =
       "key,value\nname," + plan.name + "\nsweep_file," + common::csv_cell(plan.sweep_file) + "\nbase_file," +
