@@ -272,6 +272,22 @@ CalibrationResult run_calibration(Evaluator& ev) {
     }
     r.morris_trajectories = mo.trajectories;
   }
+  // a synthetic recovery: the objective at the known answer, on the fit's own packing, so that the report
+  // can tell a search that stopped short of the objective's minimum (J lower at the truth than at the best
+  // point) from an objective whose minimum is not at the truth (the targets' bias, packing noise)
+  std::vector<double> truth;
+  for (const auto& fp : s.free)
+    if (std::isfinite(fp.truth)) truth.push_back(fp.truth);
+  if (n > 0 && truth.size() == n) {
+    const Evaluation e = ev.evaluate({truth}, Purpose::truth)[0];
+    r.truth_index = e.index;
+    if (e.ok) {
+      r.J_truth = e.J;
+      r.y_truth = e.y;
+    } else {
+      r.warnings.push_back("the simulation at the truth failed (" + e.failure + ")");
+    }
+  }
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.simulations = ev.simulations();
   return r;
@@ -290,13 +306,17 @@ void write_result_tables(const Evaluator& ev, const CalibrationResult& r, const 
          g(s.free[k].hi) + "," + g(r.start[k]) + "\n";
   }
   common::write_file_atomic(dir + "/parameters.csv", p);
-  std::string f = "line,case,metric,target,sigma,simulated,residual,normalised_residual,noise_sd\n";
+  // simulated_at_truth: a synthetic recovery's evaluation at the truth (the column only when it was made)
+  const bool at_truth = !r.y_truth.empty();
+  std::string f =
+      std::string("line,case,metric,target,sigma,simulated,residual,normalised_residual,noise_sd") +
+      (at_truth ? ",simulated_at_truth" : "") + "\n";
   for (std::size_t i = 0; i < T.size(); ++i) {
     const double y = r.y_best.size() > i ? r.y_best[i] : std::nan("");
     const double sd = r.noise.sd.size() > i ? r.noise.sd[i] : std::nan("");
     f += std::to_string(T[i].line) + "," + T[i].c.label() + "," + T[i].metric + "," + g(T[i].value) + "," +
          g(T[i].sigma) + "," + g(y) + "," + g(y - T[i].value) + "," + g((y - T[i].value) / T[i].sigma) + "," +
-         g(sd) + "\n";
+         g(sd) + (at_truth ? "," + g(r.y_truth[i]) : "") + "\n";
   }
   common::write_file_atomic(dir + "/fit.csv", f);
   if (r.jacobian.size() > 0) {
@@ -393,6 +413,8 @@ void write_result_tables(const Evaluator& ev, const CalibrationResult& r, const 
     return o;
   };
   res += "start_cases," + join(r.start_cases) + "\nbest_cases," + join(r.best_cases) + "\n";
+  if (r.truth_index > 0)
+    res += "J_truth," + g(r.J_truth) + "\ntruth_eval," + std::to_string(r.truth_index) + "\n";
   common::write_file_atomic(dir + "/result.csv", res);
   std::string w;
   for (const auto& x : r.warnings) w += x + "\n";

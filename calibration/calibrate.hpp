@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -24,7 +25,12 @@ struct CalibrationResult {
   int best_index = 0;                                // evaluation index of the best point
   std::vector<std::string> start_cases, best_cases;  // case ids (per target case) of the start and the best
   // at the optimum (empty when sensitivity = none)
-  std::vector<double> y_best;   // per target
+  std::vector<double> y_best;  // per target
+  // a synthetic recovery (every free parameter has a truth): the evaluation at the truth, on the fit's own
+  // packing (J NaN and y empty when not made or failed)
+  double J_truth = std::numeric_limits<double>::quiet_NaN();
+  int truth_index = 0;
+  std::vector<double> y_truth;  // per target
   Noise noise;                  // per target, over the replicate packings
   Eigen::MatrixXd jacobian;     // targets x parameters, physical units
   std::vector<double> fd_step;  // per parameter

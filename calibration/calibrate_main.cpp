@@ -51,6 +51,11 @@ int main(int argc, char** argv) {
   study::RunOptions ro;
   app.add_option("--target", targets, "targets CSV (format: targets/README.md)")
       ->check(cli_checks::existing_file());
+  std::string reference_targets;
+  app.add_option(
+         "--reference-targets", reference_targets,
+         "another targets file of the same cases, compared with the targets in the report (not fitted)")
+      ->check(cli_checks::existing_file());
   app.add_option("--base", base, "base case file (default sweeps/paper.toml)")
       ->check(cli_checks::existing_file());
   app.add_option("--config", config, "calibration TOML (see calibration/setup.hpp); flags override it")
@@ -166,6 +171,7 @@ int main(int argc, char** argv) {
     }
     if (!config.empty()) calib::read_settings_file(config, s);
     if (!targets.empty()) s.targets_file = targets;
+    if (!reference_targets.empty()) s.reference_targets_file = reference_targets;
     if (!base.empty()) s.base_file = base;
     if (!frees.empty()) {
       s.free.clear();
@@ -273,6 +279,8 @@ int main(int argc, char** argv) {
       std::string meta =
           "key,value\nname," + fs.name + "\ncommand," + csv_cell(command) + "\ncommit," +
           dem::ringshear::git_commit() + "\ncreated," + when + "\ntargets_file," + csv_cell(fs.targets_file) +
+          (fs.reference_targets_file.empty() ? ""
+                                             : "\nreference_targets," + csv_cell(fs.reference_targets_file)) +
           "\nbase_file," + csv_cell(fs.base_file) + "\nconfig_file," + csv_cell(fs.config_file) +
           "\nalgorithm," + fs.optimizer.algorithm + "\nmax_evaluations," +
           std::to_string(fs.optimizer.max_evaluations) + "\nstarts," + std::to_string(fs.optimizer.starts) +

@@ -11,9 +11,10 @@ namespace calib {
 
 // Why an evaluation was asked for (evaluations.csv's purpose column and the report's counts, in this
 // order): the optimiser's start and steps, the surrogate's design, infill and confirmation, the replicate
-// packings for the noise, the central differences, the Morris screening.
-enum class Purpose { start, optimise, design, infill, confirm, noise, jacobian, morris };
-inline constexpr std::array<std::pair<std::string_view, Purpose>, 8> kPurposeNames{{
+// packings for the noise, the central differences, the Morris screening, and a synthetic recovery's
+// evaluation at the known answer.
+enum class Purpose { start, optimise, design, infill, confirm, noise, jacobian, morris, truth };
+inline constexpr std::array<std::pair<std::string_view, Purpose>, 9> kPurposeNames{{
     {"start", Purpose::start},
     {"optimise", Purpose::optimise},
     {"design", Purpose::design},
@@ -22,6 +23,7 @@ inline constexpr std::array<std::pair<std::string_view, Purpose>, 8> kPurposeNam
     {"noise", Purpose::noise},
     {"jacobian", Purpose::jacobian},
     {"morris", Purpose::morris},
+    {"truth", Purpose::truth},
 }};
 inline std::string to_string(Purpose p) {
   return std::string(common::name_of(kPurposeNames, p));

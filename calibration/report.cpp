@@ -449,6 +449,7 @@ void write_calibration_report(const std::string& calib_dir, const std::string& r
   md += section_parameters(d);
   md += section_posterior(ctx);
   md += section_fit(d);
+  md += section_reference(ctx);
   md += section_curves(ctx);
   md += section_sensitivity(ctx);
   md += section_correlation(d);

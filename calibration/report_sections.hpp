@@ -76,6 +76,7 @@ std::string section_parameters(const CalibData& d);  // 3
 // (credible intervals next to the Gauss-Newton errors) and a pairwise plot of the posterior samples
 std::string section_posterior(const Context& c);
 std::string section_fit(const CalibData& d);          // 4
+std::string section_reference(const Context& c);      // 4, continued: the targets against reference_targets
 std::string section_curves(const Context& c);         // 5: q-gamma of the fitted cases, start and best
 std::string section_sensitivity(const Context& c);    // 6
 std::string section_correlation(const CalibData& d);  // 7

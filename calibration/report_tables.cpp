@@ -7,6 +7,7 @@
 #include <map>
 
 #include "calibration/report_sections.hpp"
+#include "calibration/targets.hpp"
 #include "study/report_sections.hpp"
 
 namespace calib::report_detail {
@@ -91,6 +92,20 @@ std::string section_parameters(const CalibData& d) {
         "errors "
         "of the best point: {} ({}); each standard error at most 10 % of its range: {} ({}).\n",
         all_within ? "**yes**" : "**no**", within, all_sharp ? "**yes**" : "**no**", sharp);
+    // the evaluation at the truth on the fit's own packing: whose miss it is, the search's or the objective's
+    const double jt = d.result.number("J_truth"), jb = d.result.number("J_best");
+    if (std::isfinite(jt) && std::isfinite(jb))
+      o += fmt::format(
+          "\nJ at the truth, simulated on the fit's own packing (evaluation {}): {}; at the best point: {}. "
+          "{}\n",
+          d.result.get("truth_eval", "?"), num(jt), num(jb),
+          jt < jb
+              ? "The truth scores lower: the search stopped short of the objective's minimum."
+              : "The best point scores lower: the search found a lower J than the truth's, so a miss is the "
+                "objective's (the targets' bias against the cell that fits them, or the packing noise), "
+                "not the search's.");
+    else if (d.result.has("J_truth"))
+      o += "\nThe simulation at the truth failed (warnings, section 9).\n";
   }
   return o + "\n";
 }
@@ -102,8 +117,17 @@ std::string section_fit(const CalibData& d) {
        "residual = simulated − target, and residual/σ (its square summed over the targets is J). The "
        "replicate noise is the standard deviation of the metric over the replicate packings at the best "
        "point (— when the sensitivities were not computed).\n\n";
-  o += md_header({"line", "case", "metric", "target ± σ", "simulated at best", "residual", "residual/σ",
-                  "replicate noise sd"});
+  const bool at_truth = d.fit.has("simulated_at_truth");
+  std::vector<std::string> head{"line",
+                                "case",
+                                "metric",
+                                "target ± σ",
+                                "simulated at best",
+                                "residual",
+                                "residual/σ",
+                                "replicate noise sd"};
+  if (at_truth) head.insert(head.end(), {"simulated at truth", "residual/σ at truth"});
+  o += md_header(head);
   double chi2 = 0;
   bool all = true;
   for (std::size_t r = 0; r < d.fit.rows.size(); ++r) {
@@ -116,13 +140,71 @@ std::string section_fit(const CalibData& d) {
       chi2 += z * z;
     else
       all = false;
-    o += md_row({d.fit.cell(r, "line"), d.fit.cell(r, "case"), d.fit.cell(r, "metric"),
-                 fmt::format("{} ± {}", num(t), num(s, 3)), num(y), num(res, 3), num(z, 3),
-                 num(d.fit.number(r, "noise_sd"), 3)});
+    std::vector<std::string> row{d.fit.cell(r, "line"),
+                                 d.fit.cell(r, "case"),
+                                 d.fit.cell(r, "metric"),
+                                 fmt::format("{} ± {}", num(t), num(s, 3)),
+                                 num(y),
+                                 num(res, 3),
+                                 num(z, 3),
+                                 num(d.fit.number(r, "noise_sd"), 3)};
+    if (at_truth) {
+      const double yt = d.fit.number(r, "simulated_at_truth");
+      row.push_back(num(yt));
+      row.push_back(num((yt - t) / s, 3));
+    }
+    o += md_row(row);
   }
   o +=
       fmt::format("\nΣ (residual/σ)² = {}{}; J_best in result.csv = {}.\n\n", num(chi2),
                   all ? "" : " (targets without a simulated value left out)", num(d.result.number("J_best")));
+  return o;
+}
+
+std::string section_reference(const Context& c) {
+  const CalibData& d = c.data;
+  const std::string ref_file = d.meta.get("reference_targets");
+  if (ref_file.empty() || !d.have_fit) return "";
+  TargetSet ref;
+  try {
+    ref = read_targets(ref_file);
+  } catch (const std::exception& e) {
+    c.warnings.push_back("reference targets " + ref_file + " could not be read: " + e.what());
+    return "";
+  }
+  std::string o = "### The targets against `" + ref_file + "`\n\n";
+  o += "The same cases' values in another targets file (`reference_targets`, not fitted): target − reference "
+       "in units of the target's σ, and the simulated value at the best point against the reference. Where "
+       "the two files were made by the same model at the same parameters in different cells (or from "
+       "different packings), the first column is the bias of one against the other, which the fit inherits "
+       "in full.\n\n";
+  o += md_header({"case", "metric", "target ± σ", "reference ± σ", "(target − reference)/σ",
+                  "(simulated − reference)/σ"});
+  double j_target = 0, j_ref = 0;
+  int n = 0;
+  for (std::size_t r = 0; r < d.fit.rows.size(); ++r) {
+    const std::string label = d.fit.cell(r, "case"), metric = d.fit.cell(r, "metric");
+    const auto it = std::find_if(ref.targets.begin(), ref.targets.end(),
+                                 [&](const Target& t) { return t.c.label() == label && t.metric == metric; });
+    if (it == ref.targets.end()) {
+      o += md_row({label, metric, num(d.fit.number(r, "target")), "—", "—", "—"});
+      continue;
+    }
+    const double t = d.fit.number(r, "target"), s = d.fit.number(r, "sigma"),
+                 y = d.fit.number(r, "simulated");
+    const double zt = (t - it->value) / s, zy = (y - it->value) / s, zs = (y - t) / s;
+    o += md_row({label, metric, fmt::format("{} ± {}", num(t), num(s, 3)),
+                 fmt::format("{} ± {}", num(it->value), num(it->sigma, 3)), num(zt, 3), num(zy, 3)});
+    if (std::isfinite(zy) && std::isfinite(zs)) {
+      j_ref += zy * zy;
+      j_target += zs * zs;
+      ++n;
+    }
+  }
+  o += fmt::format(
+      "\nThe best point scores Σ ((simulated − reference)/σ)² = {} against the reference and {} against the "
+      "targets, over the {} targets both files hold.\n\n",
+      num(j_ref), num(j_target), n);
   return o;
 }
 

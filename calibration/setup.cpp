@@ -106,6 +106,11 @@ void read_settings_file(const std::string& path, Settings& s) {
   };
   s.config_file = path;
   if (cal->has("targets")) s.targets_file = rel(cal->string("targets", ""));
+  if (cal->has("reference_targets")) {
+    s.reference_targets_file = rel(cal->string("reference_targets", ""));
+    cal->require(fs::is_regular_file(s.reference_targets_file), "reference_targets",
+                 "no such file " + s.reference_targets_file + " (the path is relative to this file)");
+  }
   if (cal->has("base")) s.base_file = rel(cal->string("base", ""));
   if (cal->has("name")) {
     s.name = cal->string("name", "");

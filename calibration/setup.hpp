@@ -78,6 +78,9 @@ FreeParam parse_free(const std::string& arg, const std::string& origin = "comman
 
 struct Settings {
   std::string targets_file;
+  // Another targets file of the same cases (e.g. the same model in another cell), shown beside the targets
+  // in the report's fit section: how far the two disagree, in the targets' sigma. Not fitted.
+  std::string reference_targets_file;
   std::string base_file = "sweeps/paper.toml";
   std::string config_file;  // the calibration TOML, if any
   std::vector<FreeParam> free;

@@ -411,8 +411,8 @@ TEST_CASE("calibration report: a recovery's truth, the criteria of issue #12, th
   ::unsetenv("RINGSHEAR_NO_GNUPLOT");
   const std::string md = slurp(report);
   INFO(section(md, 2));
-  CHECK(
-      has(md, "| mu | `contact.ball_ball.mu` | 0.2 | 1 | 0.3 | 0.55 | 0.05 | 9.09 % | 6.2 % | 0.5 | +1.00 |"));
+  CHECK(has(md,
+            "| mu | `contact.ball_ball.mu` | 0.2 | 1 | 0.3 | 0.55 | 0.05 | 9.09 % | 6.2 % | 0.5 | +1.00 |"));
   CHECK(has(md, "| 0.35 | -5.00 |"));
   CHECK(has(md,
             "the truth within 2 standard errors of the best point: **no** (mu yes, mu_r no); each standard "
@@ -420,5 +420,61 @@ TEST_CASE("calibration report: a recovery's truth, the criteria of issue #12, th
   // parameters.csv and fit.csv copied beside the report, unchanged
   CHECK(slurp(root / "reports" / "calibration-synth" / "parameters.csv") == slurp(dir / "parameters.csv"));
   CHECK(slurp(root / "reports" / "calibration-synth" / "fit.csv") == slurp(dir / "fit.csv"));
+
+  // the evaluation at the truth: its J against the best point's, and each target's value there
+  CHECK_FALSE(has(md, "J at the truth"));  // not made: no sentence
+  put(dir / "result.csv", slurp(dir / "result.csv") + "J_truth,0.75\ntruth_eval,8\n");
+  put(dir / "fit.csv",
+      "line,case,metric,target,sigma,simulated,residual,normalised_residual,noise_sd,simulated_at_truth\n"
+      "5,HR-200-RF,peak_q_kPa,50,2,51,,,0.8,49\n"
+      "6,HR-200-SP,residual_q_kPa,30,1.5,28.5,,,0.6,30.3\n");
+  calib::write_calibration_report(dir.string(), report.string(), nullptr);
+  const std::string md2 = slurp(report);
+  CHECK(has(md2,
+            "J at the truth, simulated on the fit's own packing (evaluation 8): 0.75; at the best point: "
+            "1.25. The truth scores lower: the search stopped short"));
+  // (49 - 50) / 2 = -0.5 and (30.3 - 30) / 1.5 = 0.2
+  CHECK(has(md2, "| 5 | HR-200-RF | peak_q_kPa | 50 ± 2 | 51 | 1 | 0.5 | 0.8 | 49 | -0.5 |"));
+  CHECK(has(md2, "| 6 | HR-200-SP | residual_q_kPa | 30 ± 1.5 | 28.5 | -1.5 | -1 | 0.6 | 30.3 | 0.2 |"));
+  std::string res = slurp(dir / "result.csv");
+  res.replace(res.find("J_truth,0.75"), 12, "J_truth,3");
+  put(dir / "result.csv", res);
+  calib::write_calibration_report(dir.string(), report.string(), nullptr);
+  CHECK(has(slurp(report), "(evaluation 8): 3; at the best point: 1.25. The best point scores lower"));
+  fs::remove_all(root);
+}
+
+TEST_CASE("calibration report: the targets against reference targets of the same cases", "[report]") {
+  ::setenv("RINGSHEAR_NO_GNUPLOT", "1", 1);
+  const fs::path root = temp_root("reference");
+  const fs::path dir = make_calibration(root);
+  // the reference holds the RF target only (value 47 against the target's 50 +- 2)
+  const fs::path ref = root / "targets" / "other_cell.csv";
+  put(ref,
+      "normal_stress_kPa,shear_rate_deg_per_s,specimen,metric,value,sigma,source\n"
+      "200,52.8,RF,peak_q_kPa,47,2.5,the same model in another cell\n"
+      "500,52.8,RF,peak_q_kPa,120,5,a case the calibration did not fit\n");
+  put(dir / "calibration.csv", slurp(dir / "calibration.csv") + "reference_targets," + ref.string() + "\n");
+  const fs::path report = root / "reports" / "calibration-synth.md";
+  std::string warnings;
+  calib::write_calibration_report(dir.string(), report.string(), &warnings);
+  ::unsetenv("RINGSHEAR_NO_GNUPLOT");
+  const std::string md = slurp(report);
+  INFO(md);
+  const std::string fit = section(md, 3);
+  CHECK(has(fit, "### The targets against `" + ref.string() + "`"));
+  // (50 - 47) / 2 = 1.5 and (51 - 47) / 2 = 2, in the target's sigma
+  CHECK(has(fit, "| HR-200-RF | peak_q_kPa | 50 ± 2 | 47 ± 2.5 | 1.5 | 2 |"));
+  CHECK(has(fit, "| HR-200-SP | residual_q_kPa | 30 | — | — | — |"));
+  // against the reference: 2^2 = 4; against the targets: ((51 - 50) / 2)^2 = 0.25, over 1 target
+  CHECK(has(fit, "= 4 against the reference and 0.25 against the targets, over the 1 targets"));
+  CHECK(warnings.find("reference") == std::string::npos);
+
+  // a reference that cannot be read is a warning, and the section is left out
+  put(ref, "not,a,targets,file\n");
+  std::string w2;
+  calib::write_calibration_report(dir.string(), report.string(), &w2);
+  CHECK(has(w2, "reference targets " + ref.string() + " could not be read"));
+  CHECK_FALSE(has(slurp(report), "### The targets against"));
   fs::remove_all(root);
 }

@@ -118,6 +118,25 @@ TEST_CASE("a calibration TOML file", "[calibration][setup]") {
     CHECK(e.line == 3);
     CHECK(std::string(e.what()).find("did you mean 'calibration.max_evaluations'") != std::string::npos);
   }
+
+  // reference_targets: relative to the file, and it must exist (named with its line)
+  write_file("ref.csv", "normal_stress_kPa,shear_rate_deg_per_s,specimen,metric,value,sigma\n");
+  const std::string with_ref =
+      write_file("ref.toml", "[calibration]\ntargets = \"t.csv\"\nreference_targets = \"ref.csv\"\n");
+  calib::Settings r;
+  calib::read_settings_file(with_ref, r);
+  CHECK(r.reference_targets_file == dir + "/ref.csv");
+  const std::string missing =
+      write_file("noref.toml", "[calibration]\ntargets = \"t.csv\"\nreference_targets = \"nope.csv\"\n");
+  try {
+    calib::Settings t;
+    calib::read_settings_file(missing, t);
+    FAIL("a missing reference_targets file accepted");
+  } catch (const InputError& e) {
+    INFO(e.what());
+    CHECK(e.line == 3);
+    CHECK(std::string(e.what()).find("no such file " + dir + "/nope.csv") != std::string::npos);
+  }
 }
 
 TEST_CASE("packing and sensitivity: one name table each", "[calibration][setup]") {
