@@ -92,6 +92,29 @@ std::string section_parameters(const CalibData& d) {
         "errors "
         "of the best point: {} ({}); each standard error at most 10 % of its range: {} ({}).\n",
         all_within ? "**yes**" : "**no**", within, all_sharp ? "**yes**" : "**no**", sharp);
+    // the surrogate's posterior: the truth inside each 95 % credible interval, and its sd against the range
+    if (d.have_posterior && d.posterior.has("ci_lo")) {
+      std::string inside, sharp_post;
+      bool all_in = true, all_sharp_post = true;
+      for (const auto& p : d.params) {
+        if (!std::isfinite(p.truth)) continue;
+        for (std::size_t r = 0; r < d.posterior.rows.size(); ++r) {
+          if (d.posterior.cell(r, "name") != p.name) continue;
+          const double lo = d.posterior.number(r, "ci_lo"), hi = d.posterior.number(r, "ci_hi"),
+                       sd = d.posterior.number(r, "sd");
+          const bool in = lo <= p.truth && p.truth <= hi, sh = sd <= 0.1 * (p.hi - p.lo);
+          all_in = all_in && in;
+          all_sharp_post = all_sharp_post && sh;
+          inside += fmt::format("{}{} {}", inside.empty() ? "" : ", ", p.name, in ? "yes" : "no");
+          sharp_post += fmt::format("{}{} {}", sharp_post.empty() ? "" : ", ", p.name, sh ? "yes" : "no");
+        }
+      }
+      if (!inside.empty())
+        o += fmt::format(
+            "\nBy the surrogate's posterior instead (below): the truth inside "
+            "the 95 % credible interval: {} ({}); each posterior sd at most 10 % of its range: {} ({}).\n",
+            all_in ? "**yes**" : "**no**", inside, all_sharp_post ? "**yes**" : "**no**", sharp_post);
+    }
     // the evaluation at the truth on the fit's own packing: whose miss it is, the search's or the objective's
     const double jt = d.result.number("J_truth"), jb = d.result.number("J_best");
     if (std::isfinite(jt) && std::isfinite(jb))

@@ -441,6 +441,21 @@ TEST_CASE("calibration report: a recovery's truth, the criteria of issue #12, th
   put(dir / "result.csv", res);
   calib::write_calibration_report(dir.string(), report.string(), nullptr);
   CHECK(has(slurp(report), "(evaluation 8): 3; at the best point: 1.25. The best point scores lower"));
+
+  // a surrogate's posterior: the truth inside each 95 % credible interval (mu 0.5 in [0.4, 0.7]; mu_r 0.35
+  // not in [0.1, 0.3]), and the posterior sd against 10 % of the range (0.06 of 0.8 yes, 0.1 of 0.7 no)
+  std::string meta = slurp(dir / "calibration.csv");
+  meta.replace(meta.find("algorithm,bobyqa"), 16, "algorithm,surrogate");
+  put(dir / "calibration.csv", meta);
+  put(dir / "posterior.csv",
+      "name,surrogate_optimum,mean,sd,ci_lo,ci_hi,gauss_newton_std_error\nmu,0.55,0.55,0.06,0.4,0.7,0.05\n"
+      "mu_r,0.25,0.2,0.1,0.1,0.3,0.02\n");
+  put(dir / "posterior_samples.csv", "mu,mu_r\n0.5,0.2\n0.6,0.25\n");
+  calib::write_calibration_report(dir.string(), report.string(), nullptr);
+  CHECK(
+      has(slurp(report),
+          "By the surrogate's posterior instead (below): the truth inside the 95 % credible interval: **no** "
+          "(mu yes, mu_r no); each posterior sd at most 10 % of its range: **no** (mu yes, mu_r no)."));
   fs::remove_all(root);
 }
 
