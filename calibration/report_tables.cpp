@@ -115,19 +115,49 @@ std::string section_parameters(const CalibData& d) {
             "the 95 % credible interval: {} ({}); each posterior sd at most 10 % of its range: {} ({}).\n",
             all_in ? "**yes**" : "**no**", inside, all_sharp_post ? "**yes**" : "**no**", sharp_post);
     }
-    // the evaluation at the truth on the fit's own packing: whose miss it is, the search's or the objective's
+    // the evaluation at the truth on the fit's own packing: whose miss it is, the search's, the objective's,
+    // or the noise's (the difference against the spread of J over the replicate packings of one point)
     const double jt = d.result.number("J_truth"), jb = d.result.number("J_best");
-    if (std::isfinite(jt) && std::isfinite(jb))
+    std::vector<double> jn;
+    for (const auto& e : d.evals.rows)
+      if (e.purpose == "noise" && e.status != "failed" && std::isfinite(e.J)) jn.push_back(e.J);
+    double sd_j = std::nan("");
+    if (jn.size() >= 2) {
+      double m = 0, v = 0;
+      for (double x : jn) m += x / static_cast<double>(jn.size());
+      for (double x : jn) v += (x - m) * (x - m) / static_cast<double>(jn.size() - 1);
+      sd_j = std::sqrt(v);
+    }
+    if (std::isfinite(jt) && std::isfinite(jb)) {
+      std::string verdict;
+      if (std::isfinite(sd_j) && std::abs(jt - jb) <= 2.0 * sd_j)
+        verdict = fmt::format(
+            "The two differ by less than twice the sd of J over the replicate packings of one point ({}, {} "
+            "packings): the objective cannot tell the truth from the best point, so the miss is the packing "
+            "noise's.",
+            num(sd_j, 3), jn.size());
+      else if (jt < jb)
+        verdict = "The truth scores lower: the search stopped short of the objective's minimum" +
+                  (std::isfinite(sd_j) ? fmt::format(" (by more than twice the sd of J over the replicate "
+                                                     "packings, {})",
+                                                     num(sd_j, 3))
+                                       : std::string()) +
+                  ".";
+      else
+        verdict =
+            "The best point scores lower" +
+            (std::isfinite(sd_j) ? fmt::format(", by more than twice the sd of J over the replicate "
+                                               "packings ({})",
+                                               num(sd_j, 3))
+                                 : std::string()) +
+            ": the search found a lower J than the truth's, so the miss is the objective's (the targets' "
+            "bias against the cell that fits them, or the noise of the one packing it fits on), not the "
+            "search's.";
       o += fmt::format(
-          "\nJ at the truth, simulated on the fit's own packing (evaluation {}): {}; at the best point: {}. "
-          "{}\n",
-          d.result.get("truth_eval", "?"), num(jt), num(jb),
-          jt < jb
-              ? "The truth scores lower: the search stopped short of the objective's minimum."
-              : "The best point scores lower: the search found a lower J than the truth's, so a miss is the "
-                "objective's (the targets' bias against the cell that fits them, or the packing noise), "
-                "not the search's.");
-    else if (d.result.has("J_truth"))
+          "\nJ at the truth, simulated on the fit's own packing (evaluation {}): {}; at the best "
+          "point: {}. {}\n",
+          d.result.get("truth_eval", "?"), num(jt), num(jb), verdict);
+    } else if (d.result.has("J_truth"))
       o += "\nThe simulation at the truth failed (warnings, section 9).\n";
   }
   return o + "\n";

@@ -441,6 +441,13 @@ TEST_CASE("calibration report: a recovery's truth, the criteria of issue #12, th
   put(dir / "result.csv", res);
   calib::write_calibration_report(dir.string(), report.string(), nullptr);
   CHECK(has(slurp(report), "(evaluation 8): 3; at the best point: 1.25. The best point scores lower"));
+  // a second replicate packing (J 2 and 4: sd 1.41): |3 - 1.25| is within twice it, the noise's miss
+  put(dir / "evaluations.csv",
+      slurp(dir / "evaluations.csv") + "8,noise,2,0.55,0.25,4,ok,2,0,5.0,50.5,28.9\n");
+  calib::write_calibration_report(dir.string(), report.string(), nullptr);
+  CHECK(has(slurp(report),
+            "1.25. The two differ by less than twice the sd of J over the replicate packings of "
+            "one point (1.41, 2 packings)"));
 
   // a surrogate's posterior: the truth inside each 95 % credible interval (mu 0.5 in [0.4, 0.7]; mu_r 0.35
   // not in [0.1, 0.3]), and the posterior sd against 10 % of the range (0.06 of 0.8 yes, 0.1 of 0.7 no)
