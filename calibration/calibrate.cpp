@@ -364,6 +364,15 @@ void write_result_tables(const Evaluator& ev, const CalibrationResult& r, const 
             g(r.sur.noise_sd[i]) + "," + g(r.sur.sigma_eff[i]) + "," + g(r.sur.y_pred[i]) + "," +
             g(r.sur.y_sd[i]) + "\n";
     common::write_file_atomic(dir + "/surrogate_metrics.csv", sm);
+    // what identifies what: each target's swing across each parameter's range, in its sigma_eff
+    if (!r.sur.swing.empty()) {
+      std::string id = "case,metric,parameter,swing,sigma_eff,swing_over_sigma\n";
+      for (std::size_t i = 0; i < T.size() && i < r.sur.swing.size(); ++i)
+        for (std::size_t k = 0; k < n && k < r.sur.swing[i].size(); ++k)
+          id += T[i].c.label() + "," + T[i].metric + "," + s.free[k].name() + "," + g(r.sur.swing[i][k]) +
+                "," + g(r.sur.sigma_eff[i]) + "," + g(r.sur.swing[i][k] / r.sur.sigma_eff[i]) + "\n";
+      common::write_file_atomic(dir + "/surrogate_identification.csv", id);
+    }
     std::string post = "name,surrogate_optimum,mean,sd,ci_lo,ci_hi,gauss_newton_std_error\n";
     auto phys = [&](std::size_t k, double u) { return s.free[k].lo + u * (s.free[k].hi - s.free[k].lo); };
     for (std::size_t k = 0; k < n && k < r.sur.post_mean.size(); ++k) {

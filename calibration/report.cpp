@@ -144,6 +144,7 @@ CalibData load_calibration(const std::string& dir, std::vector<std::string>& war
                        optional_table(dir, "posterior_samples.csv", d.samples, warnings);
     optional_table(dir, "surrogate_rounds.csv", d.rounds, warnings);
     optional_table(dir, "surrogate_metrics.csv", d.sur_metrics, warnings);
+    optional_table(dir, "surrogate_identification.csv", d.sur_ident, warnings);
     if (!d.have_posterior) warnings.push_back("algorithm = surrogate but posterior.csv is missing");
   }
   const std::string sens = d.sensitivity();

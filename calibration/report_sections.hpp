@@ -34,7 +34,7 @@ struct CalibData {
   common::CsvTable fit, sens, corr, morris;  // empty when the file is absent
   bool have_fit = false, have_sens = false, have_corr = false, have_morris = false;
   // algorithm = surrogate (calibrate.cpp write_result_tables)
-  common::CsvTable posterior, samples, rounds, sur_metrics;
+  common::CsvTable posterior, samples, rounds, sur_metrics, sur_ident;
   bool have_posterior = false;
   bool have_warnings_file = false;
   std::vector<std::string> calib_warnings;  // warnings.txt, one per non-empty line
@@ -79,6 +79,7 @@ std::string section_fit(const CalibData& d);          // 4
 std::string section_reference(const Context& c);      // 4, continued: the targets against reference_targets
 std::string section_curves(const Context& c);         // 5: q-gamma of the fitted cases, start and best
 std::string section_sensitivity(const Context& c);    // 6
+std::string identification(const CalibData& d);       // 6, continued: what identifies what (the surrogate)
 std::string section_correlation(const CalibData& d);  // 7
 std::string section_morris(const Context& c);         // 8
 std::string section_warnings(const CalibData& d, const std::vector<std::string>& report_warnings);  // 9

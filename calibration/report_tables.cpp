@@ -264,7 +264,7 @@ std::string section_reference(const Context& c) {
 std::string section_sensitivity(const Context& c) {
   const CalibData& d = c.data;
   std::string o = section_headings()[5] + "\n\n";
-  if (!d.have_sens) return o + not_computed(d, "sensitivity.csv");
+  if (!d.have_sens) return o + not_computed(d, "sensitivity.csv") + identification(d);
   const auto params = distinct(d.sens, "parameter");
   std::vector<std::string> outputs;
   std::map<std::pair<std::string, std::string>, std::size_t> row;
@@ -321,6 +321,62 @@ std::string section_sensitivity(const Context& c) {
            b.file, [&](const std::string& svg) { return bar_script(b, svg); },
            "|Normalised sensitivity| of each target to each parameter at the best point", c.warnings) +
        "\n";
+  return o + identification(d);
+}
+
+std::string identification(const CalibData& d) {
+  if (d.sur_ident.rows.empty()) return "";
+  const auto params = distinct(d.sur_ident, "parameter");
+  std::vector<std::string> outputs;
+  std::map<std::pair<std::string, std::string>, double> ratio;
+  for (std::size_t r = 0; r < d.sur_ident.rows.size(); ++r) {
+    const std::string out = d.sur_ident.cell(r, "case") + ":" + d.sur_ident.cell(r, "metric");
+    if (std::find(outputs.begin(), outputs.end(), out) == outputs.end()) outputs.push_back(out);
+    ratio[{out, d.sur_ident.cell(r, "parameter")}] = d.sur_ident.number(r, "swing_over_sigma");
+  }
+  std::string o = "### What identifies what (the surrogate)\n\n";
+  o += "From the surrogate, over the whole range rather than at one point: how far each target's GP mean "
+       "moves when one parameter alone crosses its range through the surrogate's optimum (the others held), "
+       "in units of that target's σ_eff (surrogate_identification.csv). A target that moves by s σ_eff pins "
+       "the parameter, alone, to about 1/s of its range (for a monotone response); below 2 it does not tell "
+       "the ends of the range apart from its noise. The last row combines all targets, 1/√Σ s², as if they "
+       "were independent and the response linear: the fraction of the range the targets together leave "
+       "open.\n\n";
+  std::vector<std::string> head{"target"};
+  head.insert(head.end(), params.begin(), params.end());
+  o += md_header(head);
+  std::map<std::string, double> sum2;
+  for (const auto& out : outputs) {
+    std::vector<std::string> cells{out};
+    for (const auto& p : params) {
+      const auto it = ratio.find({out, p});
+      const double s = it == ratio.end() ? std::nan("") : it->second;
+      cells.push_back(num(s, 3) + (std::isfinite(s) && s < 2.0 ? " (below 2)" : ""));
+      if (std::isfinite(s)) sum2[p] += s * s;
+    }
+    o += md_row(cells);
+  }
+  std::vector<std::string> last{"all targets: fraction of the range left open"};
+  std::string identified;
+  for (const auto& p : params) {
+    const double f = sum2[p] > 0 ? 1.0 / std::sqrt(sum2[p]) : std::nan("");
+    last.push_back(std::isfinite(f) ? fmt::format("{:.1f} %", 100.0 * f) : "—");
+    // the identifying targets of p: those that move by at least 2 sigma_eff, largest first
+    std::vector<std::pair<double, std::string>> by;
+    for (const auto& out : outputs)
+      if (const auto it = ratio.find({out, p}); it != ratio.end() && it->second >= 2.0)
+        by.emplace_back(it->second, out);
+    std::sort(by.begin(), by.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    std::string names;
+    for (const auto& [v, out] : by)
+      names += (names.empty() ? "" : ", ") + fmt::format("{} ({})", out, num(v, 3));
+    identified +=
+        fmt::format("- `{}`: {}\n", p, names.empty() ? "no target moves by 2 σ_eff across the range" : names);
+  }
+  o += md_row(last);
+  o += "\nThe targets that identify each parameter (moving by at least 2 σ_eff across its range, largest "
+       "first):\n\n" +
+       identified + "\n";
   return o;
 }
 

@@ -270,6 +270,28 @@ void sample_posterior(const SurrogateModel& m, const std::vector<double>& u0, co
 namespace {
 // The answer of a fitted surrogate: E[J] and every metric at its optimum (r.u_best, found here unless
 // keep_optimum), the fitted noise, and the posterior.
+}  // namespace
+
+std::vector<std::vector<double>> response_swing(const SurrogateModel& m, const std::vector<double>& u,
+                                                int steps) {
+  std::vector<std::vector<double>> sw(m.gps.size(), std::vector<double>(u.size(), 0.0));
+  for (std::size_t k = 0; k < u.size(); ++k)
+    for (std::size_t i = 0; i < m.gps.size(); ++i) {
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      std::vector<double> x = u;
+      for (int j = 0; j <= steps; ++j) {
+        x[k] = static_cast<double>(j) / static_cast<double>(steps);
+        const double y = m.gps[i].predict(x).mean;
+        lo = std::min(lo, y);
+        hi = std::max(hi, y);
+      }
+      sw[i][k] = hi - lo;
+    }
+  return sw;
+}
+
+namespace {
+
 void finish_surrogate(const SurrogateModel& m, const SurrogateOptions& opt, SurrogateResult& r) {
   r.J_pred = m.expected_J(r.u_best);
   r.y_pred.clear();
@@ -284,6 +306,7 @@ void finish_surrogate(const SurrogateModel& m, const SurrogateOptions& opt, Surr
     r.sigma_eff.push_back(m.sigma_eff[i]);
   }
   r.length_scales_first = m.gps.front().length_scales();
+  r.swing = response_swing(m, r.u_best);
   sample_posterior(m, r.u_best, opt, r);
 }
 }  // namespace

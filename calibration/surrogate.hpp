@@ -64,6 +64,9 @@ struct SurrogateResult {
   std::vector<double> y_pred, y_sd;  // per metric at u_best (GP mean and sd)
   std::vector<double> noise_sd, sigma_eff;  // per metric: the GP's nugget, sqrt(sigma² + noise²)
   std::vector<double> length_scales_first;  // of the first metric's GP (diagnostics)
+  // what identifies what: per metric per parameter, how far the GP mean moves when that parameter alone
+  // crosses its range through u_best (response_swing), in the metric's units
+  std::vector<std::vector<double>> swing;
   // posterior (unit coordinates)
   std::vector<std::vector<double>> samples;  // thinned chain (at most 2000 samples)
   std::vector<double> post_mean, post_sd, ci_lo, ci_hi;
@@ -87,6 +90,13 @@ struct SurrogateModel {
   double expected_improvement(const std::vector<double>& u, double J_ref,
                               const std::vector<std::vector<double>>& z) const;
 };
+
+// The swing of every metric's GP mean along each parameter through u: max - min of the mean as parameter k
+// alone goes over [0, 1] in `steps` equal steps, the others held at u. Metrics x parameters, in the metrics'
+// units. Divided by a target's sigma it says how many sigma the whole range of k moves that target: alone,
+// the target pins k to about (range) x sigma / swing (for a monotone response).
+std::vector<std::vector<double>> response_swing(const SurrogateModel& m, const std::vector<double>& u,
+                                                int steps = 51);
 
 // Fits one GP per metric to the rows without NaN. Throws std::runtime_error with fewer than 3 such rows.
 SurrogateModel fit_surrogate(const std::vector<std::vector<double>>& points,

@@ -458,7 +458,19 @@ TEST_CASE("calibration report: a recovery's truth, the criteria of issue #12, th
       "name,surrogate_optimum,mean,sd,ci_lo,ci_hi,gauss_newton_std_error\nmu,0.55,0.55,0.06,0.4,0.7,0.05\n"
       "mu_r,0.25,0.2,0.1,0.1,0.3,0.02\n");
   put(dir / "posterior_samples.csv", "mu,mu_r\n0.5,0.2\n0.6,0.25\n");
+  // what identifies what: the swings in sigma_eff (mu: 10 and 3, together 1/sqrt(109) = 9.6 % of the range
+  // left open; mu_r: 1.5 and 0, 1/1.5 = 66.7 %, no target above 2)
+  put(dir / "surrogate_identification.csv",
+      "case,metric,parameter,swing,sigma_eff,swing_over_sigma\nHR-200-RF,peak_q_kPa,mu,20,2,10\n"
+      "HR-200-RF,peak_q_kPa,mu_r,3,2,1.5\nHR-200-SP,residual_q_kPa,mu,4.5,1.5,3\n"
+      "HR-200-SP,residual_q_kPa,mu_r,0,1.5,0\n");
   calib::write_calibration_report(dir.string(), report.string(), nullptr);
+  const std::string ident = section(slurp(report), 5);
+  CHECK(has(ident, "### What identifies what (the surrogate)"));
+  CHECK(has(ident, "| HR-200-RF:peak_q_kPa | 10 | 1.5 (below 2) |"));
+  CHECK(has(ident, "| all targets: fraction of the range left open | 9.6 % | 66.7 % |"));
+  CHECK(has(ident, "- `mu`: HR-200-RF:peak_q_kPa (10), HR-200-SP:residual_q_kPa (3)"));
+  CHECK(has(ident, "- `mu_r`: no target moves by 2 σ_eff across the range"));
   CHECK(
       has(slurp(report),
           "By the surrogate's posterior instead (below): the truth inside the 95 % credible interval: **no** "

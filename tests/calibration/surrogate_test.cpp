@@ -238,3 +238,22 @@ TEST_CASE("the expected improvement equals its quadrature for one metric", "[cal
   }
   CHECK(largest > 0.2 * J_ref);  // the comparison is not of zeros
 }
+
+TEST_CASE("what identifies what: the surrogate's swing of each metric across each parameter's range",
+          "[calibration][surrogate]") {
+  // two metrics of two parameters: y0 = 3 u0 (u1 plays no part), y1 = 2 u1^2 - u0 / 2 (a non-linear
+  // response: its swing over u1 through any point is 2, over u0 it is 0.5)
+  const auto pts = calib::maximin_lhs(16, 2, 7u);
+  std::vector<std::vector<double>> rows;
+  for (const auto& u : pts) rows.push_back({3.0 * u[0], 2.0 * u[1] * u[1] - 0.5 * u[0]});
+  const std::vector<calib::SurrogateTarget> t{{1.5, 0.1}, {0.5, 0.1}};
+  const calib::SurrogateModel m = calib::fit_surrogate(pts, rows, t);
+  const auto sw = calib::response_swing(m, {0.4, 0.6});
+  REQUIRE(sw.size() == 2);
+  REQUIRE(sw[0].size() == 2);
+  // the exact swings, to the accuracy of a 16-point GP of a smooth function (2 % of the largest)
+  CHECK(sw[0][0] == Approx(3.0).margin(0.06));
+  CHECK(sw[0][1] == Approx(0.0).margin(0.06));
+  CHECK(sw[1][0] == Approx(0.5).margin(0.04));
+  CHECK(sw[1][1] == Approx(2.0).margin(0.04));
+}
