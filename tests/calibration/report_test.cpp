@@ -138,6 +138,16 @@ bool has(const std::string& md, const std::string& s) {
   return md.find(s) != std::string::npos;
 }
 
+// Writes the calibration report of dir as root/reports/calibration-synth.md (no figures) and returns its
+// text.
+std::string render(const fs::path& dir, const fs::path& root, std::string* warnings = nullptr) {
+  ::setenv("RINGSHEAR_NO_GNUPLOT", "1", 1);
+  const fs::path report = root / "reports" / "calibration-synth.md";
+  calib::write_calibration_report(dir.string(), report.string(), warnings);
+  ::unsetenv("RINGSHEAR_NO_GNUPLOT");
+  return slurp(report);
+}
+
 // The text of a section: from its heading to the next "## ".
 std::string section(const std::string& md, std::size_t i) {
   const std::string& h = calib::report_detail::section_headings()[i];
@@ -250,7 +260,6 @@ TEST_CASE("calibration report: sections and numbers from a synthetic directory",
 }
 
 TEST_CASE("calibration report: sensitivity none says not computed", "[report]") {
-  ::setenv("RINGSHEAR_NO_GNUPLOT", "1", 1);
   const fs::path root = temp_root("none");
   const fs::path dir = make_calibration(root);
   for (const char* f : {"sensitivity.csv", "correlation.csv", "morris.csv", "warnings.txt"})
@@ -258,11 +267,8 @@ TEST_CASE("calibration report: sensitivity none says not computed", "[report]") 
   std::string meta = slurp(dir / "calibration.csv");
   meta.replace(meta.find("sensitivity,morris"), 18, "sensitivity,none");
   put(dir / "calibration.csv", meta);
-  const fs::path report = root / "reports" / "calibration-synth.md";
   std::string warnings;
-  calib::write_calibration_report(dir.string(), report.string(), &warnings);
-  ::unsetenv("RINGSHEAR_NO_GNUPLOT");
-  const std::string md = slurp(report);
+  const std::string md = render(dir, root, &warnings);
   INFO(md);
   for (const auto& h : calib::report_detail::section_headings()) CHECK(has(md, "\n" + h + "\n"));
   CHECK(has(section(md, 5), "Not computed: the calibration ran with `sensitivity = none`"));
@@ -479,7 +485,6 @@ TEST_CASE("calibration report: a recovery's truth, the criteria of issue #12, th
 }
 
 TEST_CASE("calibration report: the targets against reference targets of the same cases", "[report]") {
-  ::setenv("RINGSHEAR_NO_GNUPLOT", "1", 1);
   const fs::path root = temp_root("reference");
   const fs::path dir = make_calibration(root);
   // the reference holds the RF target only (value 47 against the target's 50 +- 2)
@@ -489,11 +494,8 @@ TEST_CASE("calibration report: the targets against reference targets of the same
       "200,52.8,RF,peak_q_kPa,47,2.5,the same model in another cell\n"
       "500,52.8,RF,peak_q_kPa,120,5,a case the calibration did not fit\n");
   put(dir / "calibration.csv", slurp(dir / "calibration.csv") + "reference_targets," + ref.string() + "\n");
-  const fs::path report = root / "reports" / "calibration-synth.md";
   std::string warnings;
-  calib::write_calibration_report(dir.string(), report.string(), &warnings);
-  ::unsetenv("RINGSHEAR_NO_GNUPLOT");
-  const std::string md = slurp(report);
+  const std::string md = render(dir, root, &warnings);
   INFO(md);
   const std::string fit = section(md, 3);
   CHECK(has(fit, "### The targets against `" + ref.string() + "`"));
@@ -507,8 +509,8 @@ TEST_CASE("calibration report: the targets against reference targets of the same
   // a reference that cannot be read is a warning, and the section is left out
   put(ref, "not,a,targets,file\n");
   std::string w2;
-  calib::write_calibration_report(dir.string(), report.string(), &w2);
+  const std::string md2 = render(dir, root, &w2);
   CHECK(has(w2, "reference targets " + ref.string() + " could not be read"));
-  CHECK_FALSE(has(slurp(report), "### The targets against"));
+  CHECK_FALSE(has(md2, "### The targets against"));
   fs::remove_all(root);
 }
