@@ -88,6 +88,11 @@ int main(int argc, char** argv) {
   app.add_option("--sensitivity", sensitivity, "local (default), morris, none");
   app.add_option("--replicates", replicates, "packings for the noise at the optimum (default 3)")
       ->check(cli_checks::at_least(2));
+  int packings = 0;
+  app.add_option(
+         "--packings", packings,
+         "packings every evaluation averages its metrics over (default 1; case.seed = seed + offset x N + j)")
+      ->check(cli_checks::at_least(1));
   app.add_option("--fd-step", fd, "central-difference step, fraction of every range (default 0.1)")
       ->check(cli_checks::between(0, true, 0.5, false));
   app.add_option("--restarts", restarts,
@@ -191,6 +196,7 @@ int main(int argc, char** argv) {
     if (!sensitivity.empty())
       s.sensitivity = calib::sensitivity_named(sensitivity, "command line --sensitivity");
     if (app.count("--replicates")) s.replicates = replicates;
+    if (app.count("--packings")) s.packings = packings;
     if (app.count("--fd-step")) s.fd_step = fd;
     if (app.count("--restarts")) s.restarts = restarts;
     if (app.count("--morris-trajectories")) s.morris_trajectories = trajectories;
@@ -288,10 +294,10 @@ int main(int argc, char** argv) {
           "\ninitial_points," + std::to_string(fs.surrogate.initial_points) + "\nbatch," +
           std::to_string(fs.surrogate.batch) + "\nei_stop," + std::to_string(fs.surrogate.ei_stop) +
           "\nsensitivity," + calib::to_string(fs.sensitivity) + "\nreplicates," +
-          std::to_string(fs.replicates) + "\nfd_step," + std::to_string(fs.fd_step) + "\nrestarts," +
-          std::to_string(fs.restarts) + "\nmorris_trajectories," + std::to_string(fs.morris_trajectories) +
-          "\nmorris_levels," + std::to_string(fs.morris_levels) + "\npacking," +
-          calib::to_string(fs.packing) + "\n";
+          std::to_string(fs.replicates) + "\npackings," + std::to_string(fs.packings) + "\nfd_step," +
+          std::to_string(fs.fd_step) + "\nrestarts," + std::to_string(fs.restarts) +
+          "\nmorris_trajectories," + std::to_string(fs.morris_trajectories) + "\nmorris_levels," +
+          std::to_string(fs.morris_levels) + "\npacking," + calib::to_string(fs.packing) + "\n";
       for (const auto& o : fs.set) meta += "set," + csv_cell(o.key + "=" + o.value) + "\n";
       for (const auto& n : ev.notes()) meta += "note," + csv_cell(n) + "\n";
       if (!selection_note.empty()) meta += "note," + csv_cell(selection_note) + "\n";

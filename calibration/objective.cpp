@@ -142,6 +142,12 @@ Evaluator::Evaluator(Settings s, TargetSet targets, study::RunOptions run, bool 
     notes_.push_back(
         "packing = own: every parameter set prepares its own specimen from the cloud (no common "
         "random numbers; the objective carries the packing noise)");
+  if (s_.packings > 1)
+    notes_.push_back("every evaluation averages its metrics over " + std::to_string(s_.packings) +
+                     " packings (case.seed = base seed + offset x " + std::to_string(s_.packings) +
+                     " + j, j < " + std::to_string(s_.packings) +
+                     "), so one packing's idiosyncrasy does not become the objective's; the replicate noise "
+                     "is then the noise of such a mean");
 }
 
 std::vector<double> Evaluator::base_values() const {
@@ -189,6 +195,12 @@ rs::RingShearConfig Evaluator::case_config(std::size_t c, const std::vector<doub
   return cfg;
 }
 
+std::vector<int> Evaluator::packing_offsets(int seed_offset) const {
+  std::vector<int> v;
+  for (int j = 0; j < s_.packings; ++j) v.push_back(seed_offset * s_.packings + j);
+  return v;
+}
+
 std::vector<Evaluation> Evaluator::evaluate_seeds(const std::vector<double>& p, const std::vector<int>& seeds,
                                                   Purpose purpose) {
   std::vector<std::pair<std::vector<double>, int>> points;
@@ -212,23 +224,31 @@ std::vector<Evaluation> Evaluator::run_batch(const std::vector<std::pair<std::ve
   plan.base_file = s_.base_file;
   std::set<std::string> ids;
   std::vector<Evaluation> evs;
+  std::vector<std::vector<std::string>> packing_ids;  // per point: packing-major, then target case
   for (const auto& [p, seed] : points) {
     Evaluation ev;
     ev.index = static_cast<int>(history_.size() + evs.size() + 1);
     ev.purpose = purpose;
     ev.seed_offset = seed;
     ev.p = p;
-    for (std::size_t c = 0; c < cases_.size(); ++c) {
-      study::Case sc;
-      sc.overrides = case_overrides(c, p, seed);
-      sc.config = rs::read_config(s_.base_file, sc.overrides);
-      sc.config.name = kPlanName;
-      sc.config_hash = rs::config_hash(sc.config);
-      sc.specimen_key = rs::specimen_key(sc.config);
-      sc.id = cases_[c].label() + "-" + sc.config_hash.substr(0, 10);
-      ev.case_ids.push_back(sc.id);
-      if (ids.insert(sc.id).second) plan.cases.push_back(std::move(sc));
-    }
+    // the point's packings (with one packing, the seed offset itself), packing-major
+    std::vector<std::string> all;
+    for (const int offset : packing_offsets(seed))
+      for (std::size_t c = 0; c < cases_.size(); ++c) {
+        const bool first = all.size() < cases_.size();
+        study::Case sc;
+        sc.overrides = case_overrides(c, p, offset);
+        sc.config = rs::read_config(s_.base_file, sc.overrides);
+        sc.config.name = kPlanName;
+        sc.config_hash = rs::config_hash(sc.config);
+        sc.specimen_key = rs::specimen_key(sc.config);
+        sc.id = cases_[c].label() + "-" + sc.config_hash.substr(0, 10);
+        if (first) ev.case_ids.push_back(sc.id);
+        all.push_back(sc.id);
+        if (ids.insert(sc.id).second) plan.cases.push_back(std::move(sc));
+      }
+    ev.case_runs = static_cast<int>(all.size());
+    packing_ids.push_back(std::move(all));
     evs.push_back(std::move(ev));
   }
   study::RunOptions ro = run_;
@@ -257,15 +277,21 @@ std::vector<Evaluation> Evaluator::run_batch(const std::vector<std::pair<std::ve
       failures[o.id] = o.state_text();
   }
   int left = ran;  // the cases run are attributed to the first evaluations that needed them
-  for (auto& ev : evs) {
+  for (std::size_t e = 0; e < evs.size(); ++e) {
+    Evaluation& ev = evs[e];
     ev.wall_s = wall / static_cast<double>(evs.size());
     ev.J = 0.0;
     for (const Target& t : t_.targets) {
       std::size_t c = 0;
       while (!(cases_[c] == t.c)) ++c;
-      const std::string& id = ev.case_ids[c];
-      double y = std::nan("");
-      if (!failures.count(id)) y = metrics[id].get(t.metric);  // a target's metric is a metric name
+      // the mean over the point's packings (any failed or undefined one makes it undefined)
+      std::string id = ev.case_ids[c];
+      double y = 0.0;
+      for (int j = 0; j < s_.packings && std::isfinite(y); ++j) {
+        id = packing_ids[e][static_cast<std::size_t>(j) * cases_.size() + c];
+        y += failures.count(id) ? std::nan("") : metrics[id].get(t.metric);  // a target's metric name
+      }
+      y /= static_cast<double>(s_.packings);
       ev.y.push_back(y);
       if (!std::isfinite(y)) {
         ev.ok = false;
@@ -278,8 +304,8 @@ std::vector<Evaluation> Evaluator::run_batch(const std::vector<std::pair<std::ve
       }
     }
     if (!ev.ok) ev.J = kFailedJ;
-    ev.simulations = std::min<int>(left, static_cast<int>(ev.case_ids.size()));
-    ev.cached = static_cast<int>(ev.case_ids.size()) - ev.simulations;
+    ev.simulations = std::min<int>(left, ev.case_runs);
+    ev.cached = ev.case_runs - ev.simulations;
     left -= ev.simulations;
     history_.push_back(ev);
     if (log) {

@@ -36,7 +36,8 @@ struct Evaluation {
   double wall_s = 0;                  // wall-clock of the batch this evaluation was part of, shared evenly
   int simulations = 0;                // cases run (not cached) for this evaluation
   int cached = 0;                     // cases found finished
-  std::vector<std::string> case_ids;  // per target case
+  std::vector<std::string> case_ids;  // per target case (its first packing's, when packings > 1)
+  int case_runs = 0;                  // case directories this evaluation needs (target cases x packings)
 };
 
 // J of an evaluation with a failed case: large and finite, so the optimiser moves away.
@@ -47,6 +48,10 @@ class Evaluator {
   // Builds the reference cases (base + set + target case, no free parameters) and checks that every
   // target case can be expressed; throws InputError naming the targets file and line otherwise.
   Evaluator(Settings s, TargetSet targets, study::RunOptions run, bool mpi);
+
+  // The seed offsets of the packings an evaluation at seed_offset averages over (settings' packings):
+  // seed_offset * packings + j for j < packings.
+  std::vector<int> packing_offsets(int seed_offset) const;
 
   // The resolved config of target case c at parameters p and packing seed_offset.
   dem::ringshear::RingShearConfig case_config(std::size_t c, const std::vector<double>& p,

@@ -130,6 +130,8 @@ void read_settings_file(const std::string& path, Settings& s) {
   if (cal->has("sensitivity"))
     s.sensitivity = sensitivity_named(cal->string("sensitivity", ""), path, cal->line_of("sensitivity"));
   s.replicates = static_cast<int>(cal->integer("replicates", s.replicates));
+  s.packings = static_cast<int>(cal->integer("packings", s.packings));
+  cal->require(s.packings >= 1, "packings", "must be >= 1 (the packings every evaluation averages over)");
   s.fd_step = cal->number("fd_step", s.fd_step);
   s.restarts = static_cast<int>(cal->integer("restarts", s.restarts));
   s.morris_trajectories = static_cast<int>(cal->integer("morris_trajectories", s.morris_trajectories));
@@ -248,6 +250,7 @@ void finish_settings(Settings& s) {
   need(s.surrogate.initial_points == 0 || s.surrogate.initial_points >= 3, "initial_points",
        "must be >= 3 (the surrogate needs three points), or 0 for the default max(5 n, 6)");
   need(s.surrogate.batch >= 1, "batch", "must be >= 1");
+  need(s.packings >= 1, "packings", "must be >= 1 (the packings every evaluation averages over)");
   need(s.surrogate.ei_stop >= 0, "ei_stop", "must be >= 0");
   need(s.morris_trajectories >= 2, "morris_trajectories", "must be >= 2");
   need(s.morris_levels >= 2 && s.morris_levels % 2 == 0, "morris_levels", "must be an even number >= 2");

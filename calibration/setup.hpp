@@ -99,7 +99,11 @@ struct Settings {
   // noisy as with fresh packings) or "own" (nothing shared: each set prepares from the cloud).
   Packing packing = Packing::specimen;
   Sensitivity sensitivity = Sensitivity::local;
-  int replicates = 3;    // packings (seeds) at the optimum for the noise of each metric, >= 2
+  int replicates = 3;  // packings (seeds) at the optimum for the noise of each metric, >= 2
+  // packings every evaluation averages its metrics over (>= 1): packing j of an evaluation at seed offset o
+  // has case.seed = base seed + o * packings + j, so that the replicates (offsets 1, 2, ...) use other
+  // packings; 1 is the plain single-packing evaluation (case.seed = base seed + o)
+  int packings = 1;
   double fd_step = 0.1;  // central-difference step, fraction of each range
   int restarts = 2;      // local restarts when a central-difference point beats the optimum
   int morris_trajectories = 10;

@@ -85,6 +85,18 @@ TEST_CASE("each target case at a parameter set", "[calibration][objective]") {
     CHECK(rs::deposit_key(rf) == rs::deposit_key(ev.case_config(1, {0.9, 0.05}, 0)));
     CHECK(rs::specimen_key(rf) != rs::specimen_key(ev.case_config(1, {0.9, 0.05}, 0)));
   }
+  SECTION("packings = 3: every evaluation's packings, disjoint from the replicates'") {
+    auto s = settings(base, "deposit");
+    CHECK(calib::Evaluator(s, calib::read_targets(s.targets_file), {}, false).packing_offsets(1) ==
+          std::vector<int>{1});  // one packing: the offset itself, as before the setting existed
+    s.packings = 3;
+    calib::Evaluator ev(s, calib::read_targets(s.targets_file), {}, false);
+    CHECK(ev.packing_offsets(0) == std::vector<int>{0, 1, 2});
+    CHECK(ev.packing_offsets(1) == std::vector<int>{3, 4, 5});  // the first replicate: three other seeds
+    CHECK(ev.packing_offsets(2) == std::vector<int>{6, 7, 8});
+    const auto p0 = ev.case_config(1, {0.4, 0.2}, ev.packing_offsets(0)[1]);
+    CHECK(p0.seed == ev.case_config(1, {0.4, 0.2}, 0).seed + 1);
+  }
   SECTION("packing = own: nothing fixed") {
     auto s = settings(base, "own");
     calib::Evaluator ev(s, calib::read_targets(s.targets_file), {}, false);

@@ -119,6 +119,22 @@ TEST_CASE("a calibration TOML file", "[calibration][setup]") {
     CHECK(std::string(e.what()).find("did you mean 'calibration.max_evaluations'") != std::string::npos);
   }
 
+  // packings: at least 1, named with its line
+  {
+    calib::Settings t;
+    calib::read_settings_file(write_file("pk.toml", "[calibration]\ntargets = \"t.csv\"\npackings = 3\n"), t);
+    CHECK(t.packings == 3);
+  }
+  try {
+    calib::Settings t;
+    calib::read_settings_file(write_file("pk0.toml", "[calibration]\ntargets = \"t.csv\"\npackings = 0\n"),
+                              t);
+    FAIL("packings = 0 accepted");
+  } catch (const InputError& e) {
+    INFO(e.what());
+    CHECK(e.line == 3);
+    CHECK(std::string(e.what()).find("packings") != std::string::npos);
+  }
   // reference_targets: relative to the file, and it must exist (named with its line)
   write_file("ref.csv", "normal_stress_kPa,shear_rate_deg_per_s,specimen,metric,value,sigma\n");
   const std::string with_ref =
