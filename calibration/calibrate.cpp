@@ -90,7 +90,16 @@ CalibrationResult run_calibration(Evaluator& ev) {
       return rows;
     };
     std::vector<SurrogateTarget> st;
-    for (const Target& t : ev.targets().targets) st.push_back({t.value, t.sigma});
+    // an SP case has mu_r = 0 whatever the free rolling parameters say: its metrics' GPs do not see them
+    std::vector<int> sp_inputs;
+    for (std::size_t k = 0; k < n; ++k)
+      if (!s.free[k].is_rolling()) sp_inputs.push_back(static_cast<int>(k));
+    for (const Target& t : ev.targets().targets) {
+      SurrogateTarget x{t.value, t.sigma, {}};
+      if (t.c.specimen == SpecimenKind::SP && sp_inputs.size() < n && !sp_inputs.empty())
+        x.inputs = sp_inputs;
+      st.push_back(x);
+    }
     try {
       r.sur = surrogate_calibrate(model, st, static_cast<int>(n), so);
     } catch (const std::runtime_error& e) {  // too few finished points for a surrogate

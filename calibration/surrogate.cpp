@@ -90,10 +90,24 @@ std::vector<std::vector<double>> maximin_lhs(int n, int d, unsigned seed, int tr
   return best;
 }
 
+namespace {
+// The coordinates of u that a target's GP sees.
+std::vector<double> project(const std::vector<double>& u, const std::vector<int>& inputs) {
+  if (inputs.empty()) return u;
+  std::vector<double> x;
+  for (int k : inputs) x.push_back(u[static_cast<std::size_t>(k)]);
+  return x;
+}
+}  // namespace
+
+GpPrediction SurrogateModel::predict(std::size_t i, const std::vector<double>& u) const {
+  return gps[i].predict(project(u, targets[i].inputs));
+}
+
 double SurrogateModel::mean_J(const std::vector<double>& u) const {
   double J = 0;
   for (std::size_t i = 0; i < gps.size(); ++i) {
-    const double r = (gps[i].predict(u).mean - targets[i].value) / sigma_eff[i];
+    const double r = (predict(i, u).mean - targets[i].value) / sigma_eff[i];
     J += r * r;
   }
   return J;
@@ -102,7 +116,7 @@ double SurrogateModel::mean_J(const std::vector<double>& u) const {
 double SurrogateModel::expected_J(const std::vector<double>& u) const {
   double J = 0;
   for (std::size_t i = 0; i < gps.size(); ++i) {
-    const GpPrediction p = gps[i].predict(u);
+    const GpPrediction p = predict(i, u);
     const double r = p.mean - targets[i].value;
     J += (r * r + p.sd * p.sd) / (sigma_eff[i] * sigma_eff[i]);
   }
@@ -112,7 +126,7 @@ double SurrogateModel::expected_J(const std::vector<double>& u) const {
 double SurrogateModel::log_likelihood(const std::vector<double>& u) const {
   double ll = 0;
   for (std::size_t i = 0; i < gps.size(); ++i) {
-    const GpPrediction p = gps[i].predict(u);
+    const GpPrediction p = predict(i, u);
     const double v = sigma_eff[i] * sigma_eff[i] + p.sd * p.sd;
     const double r = p.mean - targets[i].value;
     ll -= 0.5 * (r * r / v + std::log(v));
@@ -123,7 +137,7 @@ double SurrogateModel::log_likelihood(const std::vector<double>& u) const {
 double SurrogateModel::expected_improvement(const std::vector<double>& u, double J_ref,
                                             const std::vector<std::vector<double>>& z) const {
   std::vector<GpPrediction> p;
-  for (const auto& gp : gps) p.push_back(gp.predict(u));
+  for (std::size_t i = 0; i < gps.size(); ++i) p.push_back(predict(i, u));
   double sum = 0;
   for (const auto& zs : z) {
     double J = 0;
@@ -152,8 +166,12 @@ SurrogateModel fit_surrogate(const std::vector<std::vector<double>>& points,
   m.targets = targets;
   for (std::size_t i = 0; i < targets.size(); ++i) {
     std::vector<double> y;
-    for (const auto& row : Y) y.push_back(row[i]);
-    m.gps.push_back(GaussianProcess::fit(X, y));
+    std::vector<std::vector<double>> Xi;
+    for (std::size_t j = 0; j < Y.size(); ++j) {
+      y.push_back(Y[j][i]);
+      Xi.push_back(project(X[j], targets[i].inputs));
+    }
+    m.gps.push_back(GaussianProcess::fit(Xi, y));
     const double sn = m.gps.back().noise_sd();
     m.sigma_eff.push_back(std::sqrt(targets[i].sigma * targets[i].sigma + sn * sn));
   }
@@ -281,7 +299,7 @@ std::vector<std::vector<double>> response_swing(const SurrogateModel& m, const s
       std::vector<double> x = u;
       for (int j = 0; j <= steps; ++j) {
         x[k] = static_cast<double>(j) / static_cast<double>(steps);
-        const double y = m.gps[i].predict(x).mean;
+        const double y = m.predict(i, x).mean;
         lo = std::min(lo, y);
         hi = std::max(hi, y);
       }
@@ -299,7 +317,7 @@ void finish_surrogate(const SurrogateModel& m, const SurrogateOptions& opt, Surr
   r.noise_sd.clear();
   r.sigma_eff.clear();
   for (std::size_t i = 0; i < m.gps.size(); ++i) {
-    const GpPrediction p = m.gps[i].predict(r.u_best);
+    const GpPrediction p = m.predict(i, r.u_best);
     r.y_pred.push_back(p.mean);
     r.y_sd.push_back(p.sd);
     r.noise_sd.push_back(m.gps[i].noise_sd());

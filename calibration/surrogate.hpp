@@ -39,6 +39,9 @@ struct SurrogateOptions {
 
 struct SurrogateTarget {
   double value = 0, sigma = 1;  // t_i and its (target) sigma_i
+  // The parameters the metric can depend on (by index; empty: all). Its GP sees only these, so that it
+  // cannot fit the packing noise as a trend in a parameter the case does not have (an SP case's mu_r).
+  std::vector<int> inputs;
 };
 
 // Metrics at each point (unit coordinates): one row per point, one value per target, NaN where a point
@@ -83,6 +86,8 @@ struct SurrogateModel {
   std::vector<GaussianProcess> gps;
   std::vector<SurrogateTarget> targets;
   std::vector<double> sigma_eff;  // per metric
+  // Metric i's GP at the point u of the whole parameter space (its inputs taken from u).
+  GpPrediction predict(std::size_t i, const std::vector<double>& u) const;
   double expected_J(const std::vector<double>& u) const;
   double mean_J(const std::vector<double>& u) const;  // sum (mu_i - t_i)² / sigma_eff,i²
   double log_likelihood(const std::vector<double>& u) const;

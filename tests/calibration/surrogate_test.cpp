@@ -115,7 +115,7 @@ TEST_CASE("surrogate calibration of a linear model: the posterior is the closed-
   const double sigma = 0.02;
   std::vector<calib::SurrogateTarget> t;
   const Eigen::Vector3d yt = A * truth + c;
-  for (int i = 0; i < 3; ++i) t.push_back({yt(i), sigma});
+  for (int i = 0; i < 3; ++i) t.push_back({yt(i), sigma, {}});
   int calls = 0;
   const calib::MetricBatchFn model = [&](const std::vector<std::vector<double>>& pts) {
     std::vector<std::vector<double>> rows;
@@ -159,7 +159,7 @@ TEST_CASE("surrogate calibration recovers the parameters of a noisy nonlinear mo
                                u[0] - 0.5 * u[1] * u[1]};
   };
   std::vector<calib::SurrogateTarget> t;
-  for (double v : f(truth)) t.push_back({v, 0.02});
+  for (double v : f(truth)) t.push_back({v, 0.02, {}});
   std::uint64_t call = 0;
   const calib::MetricBatchFn model = [&](const std::vector<std::vector<double>>& pts) {
     std::vector<std::vector<double>> rows;
@@ -215,7 +215,7 @@ TEST_CASE("the expected improvement equals its quadrature for one metric", "[cal
   for (const auto& x : X) y.push_back(std::cos(4 * x[0]));
   calib::SurrogateModel m;
   m.gps.push_back(calib::GaussianProcess::fit(X, y));
-  m.targets.push_back({0.2, 1.0});
+  m.targets.push_back({0.2, 1.0, {}});
   m.sigma_eff.push_back(1.0);
   std::vector<std::vector<double>> z;
   // many draws, so that the Monte Carlo error (~ sd / sqrt(n)) is small against the tolerance
@@ -246,7 +246,7 @@ TEST_CASE("what identifies what: the surrogate's swing of each metric across eac
   const auto pts = calib::maximin_lhs(16, 2, 7u);
   std::vector<std::vector<double>> rows;
   for (const auto& u : pts) rows.push_back({3.0 * u[0], 2.0 * u[1] * u[1] - 0.5 * u[0]});
-  const std::vector<calib::SurrogateTarget> t{{1.5, 0.1}, {0.5, 0.1}};
+  const std::vector<calib::SurrogateTarget> t{{1.5, 0.1, {}}, {0.5, 0.1, {}}};
   const calib::SurrogateModel m = calib::fit_surrogate(pts, rows, t);
   const auto sw = calib::response_swing(m, {0.4, 0.6});
   REQUIRE(sw.size() == 2);
@@ -256,4 +256,30 @@ TEST_CASE("what identifies what: the surrogate's swing of each metric across eac
   CHECK(sw[0][1] == Approx(0.0).margin(0.06));
   CHECK(sw[1][0] == Approx(0.5).margin(0.04));
   CHECK(sw[1][1] == Approx(2.0).margin(0.04));
+}
+
+TEST_CASE("a target's GP sees only the parameters its case depends on", "[calibration][surrogate]") {
+  // metric 0 depends on u0 alone but carries noise that a GP over (u0, u1) may take for a trend in u1
+  const auto pts = calib::maximin_lhs(12, 2, 3u);
+  std::vector<std::vector<double>> rows;
+  for (std::size_t j = 0; j < pts.size(); ++j)
+    rows.push_back({2.0 * pts[j][0] + 0.05 * std::sin(37.0 * static_cast<double>(j)), pts[j][1]});
+  const std::vector<calib::SurrogateTarget> t{{1.0, 0.1, {0}}, {0.5, 0.1, {}}};
+  const calib::SurrogateModel m = calib::fit_surrogate(pts, rows, t);
+  // metric 0's GP is the GP of the one-dimensional data, whatever u1 is
+  std::vector<std::vector<double>> x0;
+  std::vector<double> y0;
+  for (std::size_t j = 0; j < pts.size(); ++j) {
+    x0.push_back({pts[j][0]});
+    y0.push_back(rows[j][0]);
+  }
+  const calib::GaussianProcess one = calib::GaussianProcess::fit(x0, y0);
+  for (const double u1 : {0.0, 0.3, 0.9}) {
+    CHECK(m.predict(0, {0.25, u1}).mean == one.predict({0.25}).mean);
+    CHECK(m.predict(0, {0.25, u1}).sd == one.predict({0.25}).sd);
+  }
+  const auto sw = calib::response_swing(m, {0.5, 0.5});
+  CHECK(sw[0][1] == 0.0);  // no swing at all across u1
+  CHECK(sw[0][0] == Approx(2.0).margin(0.1));
+  CHECK(sw[1][1] == Approx(1.0).margin(0.05));  // the other metric still sees both
 }
