@@ -364,6 +364,20 @@ TargetsFile read_targets_file(const std::string& path) {
   return t;
 }
 
+// The results versions (dem/ringshear/provenance.hpp) of the complete cases under DIR/cases.
+std::string cases_results_versions(const std::string& dir) {
+  std::vector<double> versions;
+  std::error_code ec;
+  for (fs::directory_iterator it(fs::path(dir) / "cases", ec), end; !ec && it != end; it.increment(ec)) {
+    try {
+      if (const auto st = dem::ringshear::read_case_status(it->path().string()); st && st->complete())
+        versions.push_back(st->results_version);
+    } catch (const std::exception&) {
+    }
+  }
+  return versions.empty() ? "no complete cases" : dem::ringshear::results_versions_text(versions);
+}
+
 }  // namespace
 
 std::string section_provenance(const CalibData& d) {
@@ -374,6 +388,7 @@ std::string section_provenance(const CalibData& d) {
   o += md_row({"calibration commit", code(m.get("commit", "unknown"))});
   o += md_row({"created", m.get("created", "unknown")});
   o += md_row({"report generator commit", code(dem::ringshear::git_commit())});
+  o += md_row({"results version of the cases", cases_results_versions(d.dir)});
   o += md_row({"calibration directory", code(d.dir)});
   o += md_row({"targets file", code(m.get("targets_file"))});
   o += md_row({"base file", code(m.get("base_file"))});

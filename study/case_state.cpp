@@ -1,11 +1,13 @@
 #include "study/case_state.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <optional>
 #include <sstream>
 
 #include "dem/ringshear/case_record.hpp"
+#include "dem/ringshear/provenance.hpp"
 
 namespace study {
 
@@ -36,6 +38,14 @@ CaseState case_state(const std::string& d, const std::string& config_hash, std::
     return CaseState::pending;  // unreadable: run it again
   }
   if (!st || !st->complete() || st->config_hash != config_hash) return CaseState::pending;
+  // made by code that gives other numbers (dem/ringshear/provenance.hpp): run it again; a case of a build
+  // before the versions were recorded is trusted as before
+  if (std::isfinite(st->results_version) && st->results_version != rs::kResultsVersion) {
+    if (why)
+      *why = "made at results version " + std::to_string(static_cast<int>(st->results_version)) +
+             ", this code is " + std::to_string(rs::kResultsVersion);
+    return CaseState::pending;
+  }
   if (!fs::exists(rs::case_path(d, rs::case_files::kMetrics)))
     return CaseState::pending;  // killed before its last write
   const std::pair<const char*, const std::string*> files[] = {

@@ -14,7 +14,8 @@ enum class CaseState {
   corrupt,   // says complete, but an output does not match its checksum (or is missing)
 };
 
-// `why` receives the reason for `corrupt`. verify_series: also check timeseries.csv (read in full).
+// `why` receives the reason for `corrupt` (and for a case made at another results version, pending:
+// dem/ringshear/provenance.hpp). verify_series: also check timeseries.csv (read in full).
 CaseState case_state(const std::string& case_dir, const std::string& config_hash, std::string* why,
                      bool verify_series = true);
 

@@ -42,6 +42,16 @@ add_test(NAME study_kill_and_resume_smoke
                  ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-kill-resume)
 set_tests_properties(study_run_smoke study_kill_and_resume_smoke PROPERTIES LABELS ringshear-pipeline
                      ENVIRONMENT OMP_NUM_THREADS=1)
+# The smoke fingerprint: the smoke case's result files against tests/ringshear/fingerprint.csv and its
+# results version, and reports/quick.md of this code's results version (dem/ringshear/provenance.hpp).
+# (from an empty directory: a smoke case left by an older build would otherwise be reused unchecked)
+add_test(NAME study_run_smoke_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${CMAKE_BINARY_DIR}/test-runs)
+set_tests_properties(study_run_smoke_clean PROPERTIES FIXTURES_SETUP smoke_clean LABELS ringshear-pipeline)
+set_tests_properties(study_run_smoke PROPERTIES FIXTURES_SETUP smoke_run FIXTURES_REQUIRED smoke_clean)
+add_test(NAME ringshear_smoke_fingerprint
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ringshear/fingerprint.sh check
+                 ${CMAKE_BINARY_DIR}/test-runs/smoke/HR-200-RF ${PROJECT_SOURCE_DIR})
+set_tests_properties(ringshear_smoke_fingerprint PROPERTIES LABELS ringshear-pipeline FIXTURES_REQUIRED smoke_run)
 ringshear_add_tests(study study_lib study_runner)
 add_test(NAME study_driver_smoke_sweep
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study/study_cli.sh $<TARGET_FILE:study_cli> ${PROJECT_SOURCE_DIR}

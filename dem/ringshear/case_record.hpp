@@ -70,6 +70,7 @@ struct CaseStatus {
   std::optional<RunStatus> status;  // running, complete, failed (always written; empty when unset)
   std::string reason;
   std::string case_id, config_hash, specimen_key, deposit_key, commit;
+  double results_version = kUnset;  // provenance.hpp's kResultsVersion of the code that ran the case
   double threads = kUnset, dt_s = kUnset, particles = kUnset, particles_simulated = kUnset,
          sector_deg = kUnset;
   double prep_wall_s = kUnset, prep_steps = kUnset, prep_from_cache = kUnset, prep_height_mm = kUnset,
@@ -93,6 +94,7 @@ struct CaseStatus {
     v("specimen_key", specimen_key);
     v("deposit_key", deposit_key);
     v("commit", commit);
+    v("results_version", results_version);
     v("threads", threads);
     v("dt_s", dt_s);
     v("particles", particles);

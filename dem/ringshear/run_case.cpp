@@ -96,6 +96,7 @@ CaseResult run_case(const RingShearConfig& cfg, const CaseOptions& opt) {
     s.specimen_key = specimen_key(cfg);
     s.deposit_key = deposit_key(cfg);
     s.commit = dem::ringshear::git_commit();
+    s.results_version = kResultsVersion;
     s.threads = omp_get_max_threads();
     s.dt_s = res.dt;
     s.particles = double(cfg.specimen.particles);

@@ -17,6 +17,7 @@
 #include "dem/ringshear/cache_file.hpp"
 #include "dem/ringshear/config_toml.hpp"
 #include "dem/ringshear/plausibility.hpp"
+#include "dem/ringshear/provenance.hpp"
 #include "study/case_state.hpp"
 #include "study/housekeeping.hpp"
 #include "study/plots.hpp"
@@ -200,6 +201,16 @@ TEST_CASE("a finished case is trusted only while its outputs match their checksu
   // an older build's status without checksums is trusted as before
   put(dir / "status.csv", "key,value\nstatus,complete\nconfig_hash,abc\n");
   CHECK(study::case_state(dir.string(), "abc", &why) == study::CaseState::complete);
+  // made at this code's results version: trusted; at another: run again (pending), with the reason
+  const std::string v = std::to_string(dem::ringshear::kResultsVersion);
+  put(dir / "status.csv", "key,value\nstatus,complete\nconfig_hash,abc\nresults_version," + v + "\n");
+  CHECK(study::case_state(dir.string(), "abc", &why) == study::CaseState::complete);
+  put(dir / "status.csv", "key,value\nstatus,complete\nconfig_hash,abc\nresults_version," +
+                              std::to_string(dem::ringshear::kResultsVersion + 1) + "\n");
+  why.clear();
+  CHECK(study::case_state(dir.string(), "abc", &why) == study::CaseState::pending);
+  CHECK(why == "made at results version " + std::to_string(dem::ringshear::kResultsVersion + 1) +
+                   ", this code is " + v);
 }
 
 TEST_CASE("a damaged checkpoint is moved aside with a warning instead of failing every rerun",

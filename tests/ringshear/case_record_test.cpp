@@ -12,6 +12,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -20,6 +21,7 @@
 #include "dem/common/files.hpp"
 #include "dem/common/toml_input.hpp"
 #include "dem/ringshear/config_toml.hpp"
+#include "dem/ringshear/provenance.hpp"
 
 using dem::ringshear::CaseStatus;
 
@@ -375,4 +377,19 @@ TEST_CASE("config entries: every key with its value as config.toml writes it", "
   CHECK(std::find(set.begin(), set.end(),
                   std::pair<std::string, std::string>{"preparation.deposit_ball_ball_mu_r", "0.35"}) !=
         set.end());
+}
+
+TEST_CASE("a report states the results versions of its cases", "[ringshear]") {
+  using dem::ringshear::kResultsVersion;
+  using dem::ringshear::results_versions_text;
+  const double v = kResultsVersion, nan = std::numeric_limits<double>::quiet_NaN();
+  const std::string now = std::to_string(kResultsVersion), next = std::to_string(kResultsVersion + 1);
+  CHECK(results_versions_text({v, v}) == "results version " + now + ", this code's");
+  CHECK(results_versions_text({v + 1}) == "results version " + next + "; this code's is " + now);
+  CHECK(results_versions_text({v + 1, v}) ==
+        "results versions " + now + ", " + next + "; this code's is " + now);
+  CHECK(results_versions_text({v, nan}) ==
+        "results version " + now + ", some unrecorded; this code's is " + now);
+  CHECK(results_versions_text({nan}) == "results version unrecorded");
+  CHECK(results_versions_text({}) == "results version unrecorded");
 }
