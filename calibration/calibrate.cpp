@@ -360,11 +360,15 @@ void write_result_tables(const Evaluator& ev, const CalibrationResult& r, const 
   }
   if (r.surrogate) {
     // the surrogate's rounds, its view of every metric at its optimum, and the posterior (parameter units)
-    std::string rounds = "round,evaluations,expected_improvement,threshold,J_pred\n";
+    std::string rounds = "round,evaluations,expected_improvement,threshold,J_pred,next\n";
     for (std::size_t k = 0; k < r.sur.rounds.size(); ++k) {
       const SurrogateRound& q = r.sur.rounds[k];
       rounds += std::to_string(k + 1) + "," + std::to_string(q.evaluations) + "," + g(q.ei) + "," +
-                g(q.threshold) + "," + g(q.J_pred) + "\n";
+                g(q.threshold) + "," + g(q.J_pred) + "," +
+                (q.verify                       ? "verify"
+                 : k + 1 == r.sur.rounds.size() ? "stop"
+                                                : "infill") +
+                "\n";
     }
     common::write_file_atomic(dir + "/surrogate_rounds.csv", rounds);
     std::string sm = "case,metric,target,sigma,noise_sd,sigma_eff,predicted,predicted_sd\n";

@@ -411,17 +411,24 @@ std::string section_posterior(const Context& c) {
        "maximum likelihood) per target metric, whose fitted nugget is that metric's packing noise σ_noise; "
        "infill at the largest expected improvement of J on the surrogate, where J uses "
        "σ_eff² = σ_target² + σ_noise², until the expected improvement falls below the noise sd of J "
-       "(√(2 Σ σ_noise⁴/σ_eff⁴)) or the budget is spent; the best point is the minimiser of the surrogate's "
+       "(√(2 Σ σ_noise⁴/σ_eff⁴)) at an optimum that has been simulated (within 0.02 of each range; if it "
+       "has not, that round simulates it instead, so that no stop trusts an unchecked prediction) or the "
+       "budget is spent; the best point is the minimiser of the surrogate's "
        "E[J], then simulated (`confirm`). The posterior of the parameters (uniform prior over the bounds, "
        "likelihood t_i ~ N(μ_i(p), σ_eff,i² + s_i(p)²), μ_i and s_i the GP's mean and sd) is sampled with a "
        "random-walk Metropolis chain on the surrogate (no simulations).\n\n";
   if (!d.rounds.rows.empty()) {
     o += md_header({"round", "evaluations so far", "largest expected improvement", "stop threshold",
-                    "E[J] at the surrogate optimum"});
-    for (std::size_t r = 0; r < d.rounds.rows.size(); ++r)
+                    "E[J] at the surrogate optimum", "then"});
+    for (std::size_t r = 0; r < d.rounds.rows.size(); ++r) {
+      const std::string next = d.rounds.cell(r, "next");
       o += md_row({d.rounds.cell(r, "round"), d.rounds.cell(r, "evaluations"),
                    num(d.rounds.number(r, "expected_improvement"), 3),
-                   num(d.rounds.number(r, "threshold"), 3), num(d.rounds.number(r, "J_pred"), 4)});
+                   num(d.rounds.number(r, "threshold"), 3), num(d.rounds.number(r, "J_pred"), 4),
+                   next == "verify" ? "simulate the optimum (below the threshold, unchecked)"
+                   : next.empty()   ? "–"
+                                    : next});
+    }
     o += fmt::format("\nTermination: `{}`.\n\n", d.result.get("termination", "?"));
   }
   if (!d.sur_metrics.rows.empty()) {

@@ -387,8 +387,22 @@ SurrogateResult surrogate_calibrate(const MetricBatchFn& model, const std::vecto
     round.ei = -negEI(infill[0]);
     r.rounds.push_back(round);
     if (round.ei < round.threshold) {
-      r.termination = "expected improvement below the noise";
-      break;
+      bool simulated = false;
+      for (std::size_t j = 0; j < r.points.size(); ++j)
+        simulated = simulated || (finite_row(r.metrics[j]) &&
+                                  distance2(r.points[j], r.u_best) <= opt.verify_radius * opt.verify_radius);
+      if (simulated) {
+        r.termination = "expected improvement below the noise";
+        break;
+      }
+      // the prediction is unchecked: simulate the optimum (and, with a batch, the largest EI beside it)
+      infill.insert(infill.begin(), r.u_best);
+      if (opt.batch < 2 || distance2(infill[0], infill[1]) < 0.05 * 0.05) infill.resize(1);
+      infill.resize(std::min<std::size_t>(
+          infill.size(), static_cast<std::size_t>(opt.max_evaluations - static_cast<int>(r.points.size()))));
+      r.rounds.back().verify = true;
+      run(infill);
+      continue;
     }
     // more points per round: the next-best EI candidates (a Halton set), each at least 0.05 from every
     // point chosen before it

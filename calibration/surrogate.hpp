@@ -30,7 +30,12 @@ struct SurrogateOptions {
   int max_evaluations = 40;  // design + infill
   int batch = 1;             // infill points per round (the k best EI maxima, kept apart by 0.05)
   double ei_stop = 1.0;      // stop when EI < ei_stop x noise sd of J ...
-  double ei_floor = 1e-3;    // ... or below this absolute value
+  double ei_floor = 1e-3;    // ... or below this absolute value,
+  // ... but only once the surrogate's optimum has been simulated (a point within verify_radius of it, in
+  // unit coordinates); until then the optimum itself is the next infill point. A design of a few points
+  // per parameter can model J smoothly and wrongly, with a large nugget that makes every expected
+  // improvement small: the stop then trusts a prediction no simulation has checked.
+  double verify_radius = 0.02;
   unsigned seed = 1;
   int mc_draws = 256;  // Monte Carlo draws of the GPs for the expected improvement
   int mcmc_samples = 20000;
@@ -54,6 +59,8 @@ struct SurrogateRound {
   double ei = 0;         // the largest expected improvement found this round
   double threshold = 0;  // the stop threshold this round
   double J_pred = 0;     // E[J] at the surrogate optimum after this round
+  bool verify = false;   // the expected improvement was below the threshold, but the optimum had not
+                         // been simulated: this round simulates it (SurrogateOptions::verify_radius)
 };
 
 struct SurrogateResult {

@@ -199,6 +199,21 @@ TEST_CASE("surrogate calibration recovers the parameters of a noisy nonlinear mo
     CHECK(sn < 0.02);
   }
   for (std::size_t k = 0; k < 2; ++k) CHECK(std::abs(r30.u_best[k] - truth[k]) < 2.5 * r30.post_sd[k]);
+  // a stop below the noise only at a simulated optimum: with a threshold nothing reaches, the design
+  // alone would stop at once; instead the optimum is simulated (verify rounds) until it holds still
+  calib::SurrogateOptions eager = o;
+  eager.ei_stop = 1e9;
+  call = 2000;
+  const auto re = calib::surrogate_calibrate(model, t, 2, eager);
+  REQUIRE(re.termination == "expected improvement below the noise");
+  REQUIRE(re.rounds.size() >= 2);
+  CHECK(re.rounds.front().verify);
+  CHECK(!re.rounds.back().verify);
+  CHECK(re.points.size() == 10 + re.rounds.size() - 1);  // one point per verify round (batch 1)
+  double nearest = 1e9;
+  for (const auto& p : re.points)
+    nearest = std::min(nearest, std::hypot(p[0] - re.u_best[0], p[1] - re.u_best[1]));
+  CHECK(nearest <= eager.verify_radius);
   // deterministic: the same model outputs give the same answer bitwise
   call = 0;
   o.max_evaluations = 40;
