@@ -8,7 +8,9 @@
 #   4. the recovered mu and mu_r lie within the tolerances below of the truth;
 #   5. the same calibration with local sensitivity reuses every optimiser evaluation and adds the noise,
 #      central differences and covariance at the optimum, and writes the report with every section;
-#   6. Morris screening (2 trajectories) through the same runner.
+#   6. Morris screening (2 trajectories) through the same runner;
+#   7. MPI: the first evaluations over 3 ranks give the same J;
+#   8. across packings: targets from packings A, the surrogate fit on packings B (step 8 below).
 # packing = specimen (each parameter set shears the same prepared specimens) keeps an evaluation to one
 # 5 s shear per case; with the same packing as the targets the objective is exactly 0 at the truth.
 set -uo pipefail
@@ -111,4 +113,28 @@ if command -v mpirun >/dev/null && ldd "$calibrate" | grep -q libmpi; then
 else
   echo "7. skipped: calibrate built without MPI"
 fi
+# 8. across packings (issue #12 item 5): targets from packings A (case.seed 7, 8, 9: the mean, sigma the
+#    measured seed-to-seed sd), fit on packings B (every evaluation the mean of case.seed 99 and 100; the
+#    noise replicates 101..104), from the distant start, with the surrogate: J is not 0 at the truth, and
+#    the test passes when the truth lies within 2 reported standard errors and each standard error is
+#    below 15 % of its range. Measured when written: mu 0.484 +- 0.076, mu_r 0.221 +- 0.049 (truth 0.5,
+#    0.25), 76 simulations (tests/calibration/README.md).
+"$study" run "$src/tests/calibration/recovery_targets_seeds.toml" --out "$work" --cache "$cache" --no-report \
+  --quiet > "$work/targets_seeds.log" 2>&1 || fail "target study on seeds 7-9: $(tail -5 "$work/targets_seeds.log")"
+"$calibrate" targets --study "$work/recovery_targets_seeds" --sigma-from "$work/recovery_targets_seeds" \
+  --out "$work/targets_seeds.csv" --metrics peak_q_kPa,residual_q_kPa,final_vol_strain > /dev/null \
+  || fail "calibrate targets --sigma-from"
+"$calibrate" --target "$work/targets_seeds.csv" --out "$work/calB" "${common[@]}" --set case.seed=99 --packings 2 \
+  --algorithm surrogate --batch 2 --max-evals 24 --sensitivity local --replicates 3 > "$work/calB.log" 2>&1 \
+  || fail "calibration on packings B: $(tail -5 "$work/calB.log")"
+row() { grep "^contact.ball_ball.$1," "$work/calB/parameters.csv"; }
+for spec in "mu 0.5 0.8" "mu_r 0.25 0.7"; do
+  set -- $spec
+  v=$(row "$1" | cut -d, -f3); se=$(row "$1" | cut -d, -f4)
+  echo "8. packings B: $1 = $v +- $se (truth $2, range $3)"
+  awk -v v="$v" -v s="$se" -v t="$2" 'BEGIN { exit !(s > 0 && (v - t) <= 2 * s && (t - v) <= 2 * s) }' \
+    || fail "$1 = $v +- $se: the truth $2 is not within 2 standard errors"
+  awk -v s="$se" -v r="$3" 'BEGIN { exit !(s < 0.15 * r) }' || fail "$1: standard error $se above 15 % of the range $r"
+done
+echo "   $(grep -c . "$work/calB/evaluations.csv") evaluation rows, $(grep '^simulations,' "$work/calB/result.csv" | cut -d, -f2) simulations"
 echo "passed"
