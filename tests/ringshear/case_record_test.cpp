@@ -52,7 +52,7 @@ TEST_CASE("case status: every field survives a round trip", "[ringshear][case_re
     else
       f = 0.1 * k + 1e-7;  // not representable in %.6g: the file keeps 10 significant digits
   });
-  CHECK(k == 29);
+  CHECK(k == 30);
   const CaseStatus r = dem::ringshear::parse_status_csv(dem::ringshear::status_csv(s));
   CHECK(r.status == dem::ringshear::RunStatus::failed);
   s.visit_fields([&](const char* name, const auto& f) {
