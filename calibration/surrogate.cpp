@@ -387,10 +387,10 @@ SurrogateResult surrogate_calibrate(const MetricBatchFn& model, const std::vecto
     round.ei = -negEI(infill[0]);
     r.rounds.push_back(round);
     if (round.ei < round.threshold) {
+      const double rr = opt.verify_radius * opt.verify_radius;
       bool simulated = false;
-      for (std::size_t j = 0; j < r.points.size(); ++j)
-        simulated = simulated || (finite_row(r.metrics[j]) &&
-                                  distance2(r.points[j], r.u_best) <= opt.verify_radius * opt.verify_radius);
+      for (std::size_t j = 0; j < r.points.size() && !simulated; ++j)
+        simulated = finite_row(r.metrics[j]) && distance2(r.points[j], r.u_best) <= rr;
       if (simulated) {
         r.termination = "expected improvement below the noise";
         break;
