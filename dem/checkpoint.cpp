@@ -69,6 +69,7 @@ struct Reader {
 // Vec3/Mat3 are plain arrays of doubles; ContactHistory is two Vec3.
 static_assert(sizeof(Vec3) == 3 * sizeof(double));
 static_assert(sizeof(ContactHistory) == 6 * sizeof(double));
+static_assert(sizeof(NeighbourData::ColumnLoad) == 6 * sizeof(double));
 
 void write_world(Writer& o, const World& w) {
   o.pod(w.time);
@@ -106,13 +107,13 @@ void write_world(Writer& o, const World& w) {
   const NeighbourData& nb = w.nb;
   o.vec(nb.row_start);
   o.vec(nb.pair_j);
-  o.vec(nb.col_start);
-  o.vec(nb.col_pair);
   o.vec(nb.pair_hist);
   o.vec(nb.pair_active);
   o.vec(nb.pair_force);
   o.vec(nb.pair_torque_i);
-  o.vec(nb.pair_torque_j);
+  o.vec(nb.col_start);
+  o.vec(nb.pair_col);
+  o.vec(nb.col_load);
   o.vec(nb.pair_image);
   o.vec(nb.wall_start);
   o.vec(nb.wall_id);
@@ -183,13 +184,13 @@ void read_world(Reader& r, World& w) {
   NeighbourData& nb = w.nb;
   r.vec(nb.row_start);
   r.vec(nb.pair_j);
-  r.vec(nb.col_start);
-  r.vec(nb.col_pair);
   r.vec(nb.pair_hist);
   r.vec(nb.pair_active);
   r.vec(nb.pair_force);
   r.vec(nb.pair_torque_i);
-  r.vec(nb.pair_torque_j);
+  r.vec(nb.col_start);
+  r.vec(nb.pair_col);
+  r.vec(nb.col_load);
   r.vec(nb.pair_image);
   r.vec(nb.wall_start);
   r.vec(nb.wall_id);

@@ -13,7 +13,7 @@
 
 namespace dem {
 
-inline constexpr std::uint32_t kCheckpointVersion = 2;  // 2: periodic sector, image shifts
+inline constexpr std::uint32_t kCheckpointVersion = 3;  // 2: periodic sector, image shifts; 3: column slots
 
 // `user` is an opaque blob stored with the world (clients keep their own state there, e.g. a servo).
 // Throws DemError when the file cannot be written (the old file, if any, is then left as it was).

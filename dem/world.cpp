@@ -108,20 +108,31 @@ double max_wall_displacement(const World& w) {
   return d;
 }
 
-bool needs_rebuild(const World& w) {
+// What the neighbours stage has to rebuild this step: the Verlet lists (and then the near list), or the
+// near list alone. One pass over the particles measures both displacements.
+enum class Rebuild { none, near, all };
+
+Rebuild needs_rebuild(const World& w) {
   const auto& nb = w.nb;
   const Index n = w.particles.size();
   if (!nb.valid || static_cast<Index>(nb.x_ref.size()) != n || nb.wall_offset_ref.size() != w.walls.size())
-    return true;
-  double max_d2 = 0.0;
-  const auto& x = w.particles.x;
-#pragma omp parallel for schedule(static) reduction(max                              \
-                                                    : max_d2) if (n >= kParallelMin) \
+    return Rebuild::all;
+  const bool near_listed = nb.near_valid && static_cast<Index>(nb.x_near_ref.size()) == n;
+  double max_d2 = 0.0, max_near_d2 = 0.0;
+  const Vec3* x = w.particles.x.data();
+  const Vec3* ref = nb.x_ref.data();
+  const Vec3* near_ref = near_listed ? nb.x_near_ref.data() : ref;
+#pragma omp parallel for schedule(static) reduction(max                                           \
+                                                    : max_d2, max_near_d2) if (n >= kParallelMin) \
     num_threads(w.threads.team())
-  for (Index i = 0; i < n; ++i) max_d2 = std::max(max_d2, (x[i] - nb.x_ref[i]).squaredNorm());
+  for (Index i = 0; i < n; ++i) {
+    max_d2 = std::max(max_d2, (x[i] - ref[i]).squaredNorm());
+    max_near_d2 = std::max(max_near_d2, (x[i] - near_ref[i]).squaredNorm());
+  }
   const double dp = std::sqrt(max_d2);
-  if (!(2.0 * dp <= nb.skin)) return true;  // also catches NaN
-  return !(dp + max_wall_displacement(w) <= nb.skin);
+  if (!(2.0 * dp <= nb.skin)) return Rebuild::all;  // also catches NaN
+  if (!(dp + max_wall_displacement(w) <= nb.skin)) return Rebuild::all;
+  return near_listed && 2.0 * std::sqrt(max_near_d2) <= nb.near_skin ? Rebuild::none : Rebuild::near;
 }
 
 }  // namespace
@@ -388,16 +399,16 @@ void build_pair_list(World& w, const CellGrid& g) {
   }
 }
 
-// Transpose of the half list: for each particle, the pairs where it is j, ordered by i.
+// Transpose of the half list: for each particle, the pairs where it is j, ordered by i; and each pair's
+// slot in it.
 void build_transpose(NeighbourData& nb, Index n) {
   const Index npair = nb.row_start[n];
   nb.col_start.assign(n + 1, 0);
   for (Index p = 0; p < npair; ++p) ++nb.col_start[nb.pair_j[p] + 1];
   for (Index i = 0; i < n; ++i) nb.col_start[i + 1] += nb.col_start[i];
-  nb.col_pair.resize(npair);
+  nb.pair_col.resize(npair);
   std::vector<Index> fill(nb.col_start.begin(), nb.col_start.end() - 1);
-  for (Index i = 0; i < n; ++i)
-    for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p) nb.col_pair[fill[nb.pair_j[p]]++] = p;
+  for (Index p = 0; p < npair; ++p) nb.pair_col[p] = fill[nb.pair_j[p]]++;
 }
 
 // Ball-wall candidates per particle (count pass, then fill pass), walls in index order: every wall
@@ -459,7 +470,7 @@ void carry_histories(World& w, const OldHistories& old, const std::vector<std::i
   nb.pair_active.assign(npair, 0);
   nb.pair_force.assign(npair, Vec3::Zero());
   nb.pair_torque_i.assign(npair, Vec3::Zero());
-  nb.pair_torque_j.assign(npair, Vec3::Zero());
+  nb.col_load.assign(npair, {Vec3::Zero(), Vec3::Zero()});
   nb.wall_hist.assign(nq, ContactHistory{});
   nb.wall_active.assign(nq, 0);
   nb.wall_force.assign(nq, Vec3::Zero());
@@ -518,6 +529,7 @@ void rebuild_neighbours(World& w) {
   carry_histories(w, old, wraps, R);
   record_reference(w);
   w.nb.valid = true;
+  w.nb.near_valid = false;
   ++w.profile.rebuilds;
 }
 
@@ -536,21 +548,80 @@ struct StepContext {
   const ImageRotations R;  // rotations by whole sector angles (identity without periodicity)
 };
 
-void stage_neighbours(StepContext& c) {
-  if (needs_rebuild(c.w)) rebuild_neighbours(c.w);
+// Raw views of the pair slots for the contact-forces stage. Through them the compiler may keep every
+// array's address in a register: a store through a byte-typed vector element (pair_active) may alias
+// anything, so with the vectors themselves every later access reloads its data pointer.
+struct PairSlots {
+  const Index* pair_j;
+  const std::int8_t* image;
+  const Index* pair_col;
+  std::uint8_t* active;
+  ContactHistory* hist;
+  Vec3* force;
+  Vec3* torque_i;
+  NeighbourData::ColumnLoad* col_load;
+  explicit PairSlots(NeighbourData& nb)
+      : pair_j(nb.pair_j.data()),
+        image(nb.pair_image.data()),
+        pair_col(nb.pair_col.data()),
+        active(nb.pair_active.data()),
+        hist(nb.pair_hist.data()),
+        force(nb.pair_force.data()),
+        torque_i(nb.pair_torque_i.data()),
+        col_load(nb.col_load.data()) {}
+};
+
+// A contact that has just opened: its history and loads reset.
+void open_pair(const PairSlots& ps, Index p) {
+  ps.active[p] = 0;
+  ps.hist[p] = ContactHistory{};
+  ps.force[p].setZero();
+  ps.torque_i[p].setZero();
+  ps.col_load[ps.pair_col[p]] = {Vec3::Zero(), Vec3::Zero()};
 }
 
-// Writes a batch's results to the pair slots it was filled from.
-void store_batch(NeighbourData& nb, const PairBatch& b) {
-  for (int k = 0; k < b.count; ++k) {
-    const Index p = b.slot[k];
-    nb.pair_active[p] = 1;
-    nb.pair_hist[p].fs = Vec3(b.fsx[k], b.fsy[k], b.fsz[k]);
-    nb.pair_hist[p].mr = Vec3(b.mrx[k], b.mry[k], b.mrz[k]);
-    nb.pair_force[p] = Vec3(b.fx[k], b.fy[k], b.fz[k]);
-    nb.pair_torque_i[p] = Vec3(b.tix[k], b.tiy[k], b.tiz[k]);
-    nb.pair_torque_j[p] = Vec3(b.tjx[k], b.tjy[k], b.tjz[k]);
+// Body j of pair slot p as the pair sees it: x_j, or its periodic image R^s x_j.
+Vec3 pair_partner(const StepContext& c, const Vec3* x, Index j, int s) {
+  return s == 0 ? x[j] : c.w.periodic.rotate_point(rot(c.R, s), x[j]);
+}
+
+// The near list: of each row's listed pairs, those within near_skin of touching now. A listed pair left
+// out cannot touch before the next build (neither body moves by more than near_skin / 2 until then); if it
+// touched in the last step it has opened now, and is reset as the contact stage resets an opening contact.
+void build_near_list(StepContext& c) {
+  NeighbourData& nb = c.nb;
+  const Index n = c.n;
+  nb.near_skin = std::min(nb.skin, c.w.neighbour.near_skin > 0.0 ? c.w.neighbour.near_skin : 0.1 * nb.skin);
+  nb.near_count.resize(static_cast<std::size_t>(n));
+  nb.near_pair.resize(nb.pair_j.size());
+  const PairSlots ps(nb);
+  const Index* row_start = nb.row_start.data();
+  Index* near_count = nb.near_count.data();
+  Index* near_pair = nb.near_pair.data();
+  const Vec3* x = c.P.x.data();
+  const double* radius = c.P.radius.data();
+  const double margin = nb.near_skin;
+#pragma omp parallel for schedule(static) if (n >= kParallelMin) num_threads(c.w.threads.team())
+  for (Index i = 0; i < n; ++i) {
+    Index m = row_start[i];
+    for (Index p = row_start[i]; p < row_start[i + 1]; ++p) {
+      const Index j = ps.pair_j[p];
+      const double cut = radius[i] + radius[j] + margin;
+      if ((x[i] - pair_partner(c, x, j, ps.image[p])).squaredNorm() < cut * cut)
+        near_pair[m++] = p;
+      else if (ps.active[p])
+        open_pair(ps, p);
+    }
+    near_count[i] = m - row_start[i];
   }
+  nb.x_near_ref = c.P.x;
+  nb.near_valid = true;
+}
+
+void stage_neighbours(StepContext& c) {
+  const Rebuild r = needs_rebuild(c.w);
+  if (r == Rebuild::all) rebuild_neighbours(c.w);
+  if (r != Rebuild::none) build_near_list(c);
 }
 
 // The bodies of a batch's lanes (filled by the scan), for the second pass that loads their state.
@@ -559,31 +630,64 @@ struct BatchBodies {
   std::int8_t image[PairBatch::B];
 };
 
+// Writes a batch's results to the pair slots it was filled from, and the loads on body j to its column
+// slots, rotated back into j's frame when the pair acts with an image of j.
+void store_batch(const StepContext& c, const PairSlots& ps, const BatchBodies& bodies, const PairBatch& b) {
+  // local copies of the addresses: the byte stores into `active` may alias anything reached through ps
+  std::uint8_t* active = ps.active;
+  ContactHistory* hist = ps.hist;
+  Vec3* force = ps.force;
+  Vec3* torque_i = ps.torque_i;
+  NeighbourData::ColumnLoad* col_load = ps.col_load;
+  const Index* pair_col = ps.pair_col;
+  for (int k = 0; k < b.count; ++k) {
+    const Index p = b.slot[k];
+    active[p] = 1;
+    hist[p].fs = Vec3(b.fsx[k], b.fsy[k], b.fsz[k]);
+    hist[p].mr = Vec3(b.mrx[k], b.mry[k], b.mrz[k]);
+    const Vec3 f(b.fx[k], b.fy[k], b.fz[k]);
+    const Vec3 tj(b.tjx[k], b.tjy[k], b.tjz[k]);
+    force[p] = f;
+    torque_i[p] = Vec3(b.tix[k], b.tiy[k], b.tiz[k]);
+    NeighbourData::ColumnLoad& col = col_load[pair_col[p]];
+    if (const int s = bodies.image[k]; s != 0) {
+      col.force_i = rot(c.R, -s) * f;
+      col.torque = rot(c.R, -s) * tj;
+    } else {
+      col.force_i = f;
+      col.torque = tj;
+    }
+  }
+}
+
 // Second pass over a filled batch: the two bodies' masses, velocities, spins (j's rotated with its
 // periodic image) and the pair's history into the lanes.
-void load_batch_state(const StepContext& c, const BatchBodies& bodies, PairBatch& b) {
-  const Particles& P = c.P;
+void load_batch_state(const StepContext& c, const PairSlots& ps, const BatchBodies& bodies, PairBatch& b) {
+  const Vec3* v = c.P.v.data();
+  const Vec3* w = c.P.w.data();
+  const double* radius = c.P.radius.data();
+  const double* mass = c.P.mass.data();
   for (int k = 0; k < b.count; ++k) {
     const Index i = bodies.i[k], j = bodies.j[k];
     const int s = bodies.image[k];
-    b.ri[k] = P.radius[i];
-    b.mi[k] = P.mass[i];
-    b.mj[k] = P.mass[j];
-    b.vix[k] = P.v[i].x();
-    b.viy[k] = P.v[i].y();
-    b.viz[k] = P.v[i].z();
-    b.wix[k] = P.w[i].x();
-    b.wiy[k] = P.w[i].y();
-    b.wiz[k] = P.w[i].z();
-    const Vec3 vj = s == 0 ? P.v[j] : Vec3(rot(c.R, s) * P.v[j]);
-    const Vec3 wj = s == 0 ? P.w[j] : Vec3(rot(c.R, s) * P.w[j]);
+    b.ri[k] = radius[i];
+    b.mi[k] = mass[i];
+    b.mj[k] = mass[j];
+    b.vix[k] = v[i].x();
+    b.viy[k] = v[i].y();
+    b.viz[k] = v[i].z();
+    b.wix[k] = w[i].x();
+    b.wiy[k] = w[i].y();
+    b.wiz[k] = w[i].z();
+    const Vec3 vj = s == 0 ? v[j] : Vec3(rot(c.R, s) * v[j]);
+    const Vec3 wj = s == 0 ? w[j] : Vec3(rot(c.R, s) * w[j]);
     b.vjx[k] = vj.x();
     b.vjy[k] = vj.y();
     b.vjz[k] = vj.z();
     b.wjx[k] = wj.x();
     b.wjy[k] = wj.y();
     b.wjz[k] = wj.z();
-    const ContactHistory& h = c.nb.pair_hist[b.slot[k]];
+    const ContactHistory& h = ps.hist[b.slot[k]];
     b.fsx[k] = h.fs.x();
     b.fsy[k] = h.fs.y();
     b.fsz[k] = h.fs.z();
@@ -597,38 +701,49 @@ void load_batch_state(const StepContext& c, const BatchBodies& bodies, PairBatch
 // a thread's rows are gathered into batches and evaluated by the vectorised kernel (contact_batch.hpp),
 // which gives each pair the bits of the scalar contact_force().
 //
-// The scan is branch-free in the touching test (about half the listed pairs touch, at random, so a
-// branch on it mispredicts often): every listed pair writes its geometry into the next free lane and
-// the lane count advances only if the pair touches. The bodies' state is loaded for the touching lanes
+// The scan covers the near list only (build_near_list; no other listed pair can touch). It is branch-free
+// in the touching test (which near pairs touch is random, so a branch on it mispredicts often): every
+// scanned pair writes its geometry into the next free lane and the lane count advances only if the pair
+// touches. The bodies' state is loaded for the touching lanes
 // only, in a second pass when the batch is full.
 void stage_contact_forces(StepContext& c) {
-  Particles& P = c.P;
-  NeighbourData& nb = c.nb;
   const Index n = c.n;
   const double dt = c.dt;
   const ContactModel& model = c.model;
   const LinearParams& bb = model.ball_ball;
+  const PairSlots ps(c.nb);
+  const Index* row_start = c.nb.row_start.data();
+  const Index* near_count = c.nb.near_count.data();
+  const Index* near_pair = c.nb.near_pair.data();
+  const Vec3* x = c.P.x.data();
+  const Vec3* v = c.P.v.data();
+  const Vec3* w = c.P.w.data();
+  const double* radius = c.P.radius.data();
 #pragma omp parallel if (n >= kParallelMin) num_threads(c.w.threads.team())
   {
     PairBatch b;
     BatchBodies bodies;
     const auto flush = [&] {
-      load_batch_state(c, bodies, b);
+      load_batch_state(c, ps, bodies, b);
       pair_contact_batch(bb, model, dt, b);
-      store_batch(nb, b);
+      store_batch(c, ps, bodies, b);
       b.count = 0;
     };
 #pragma omp for schedule(static) nowait
     for (Index i = 0; i < n; ++i) {
-      const Vec3 xi = P.x[i];
-      const double ri = P.radius[i];
-      for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p) {
-        const Index j = nb.pair_j[p];
-        const int s = nb.pair_image[p];
-        // j, or its periodic image R^s x_j
-        const Vec3 xj = s == 0 ? P.x[j] : c.w.periodic.rotate_point(rot(c.R, s), P.x[j]);
-        const Vec3 d = xi - xj;
-        const double rj = P.radius[j];
+      const Vec3 xi = x[i];
+      const double ri = radius[i];
+      for (Index m = row_start[i]; m < row_start[i] + near_count[i]; ++m) {
+        const Index p = near_pair[m];
+        const Index j = ps.pair_j[p];
+        const int s = ps.image[p];
+        // the lane's later loads and stores, requested now: j's velocity and spin (load_batch_state) and
+        // the pair's column slot (store_batch) are far from i's in memory
+        __builtin_prefetch(&v[j]);
+        __builtin_prefetch(&w[j]);
+        __builtin_prefetch(&ps.col_load[ps.pair_col[p]], 1);
+        const Vec3 d = xi - pair_partner(c, x, j, s);
+        const double rj = radius[j];
         const double rs = ri + rj;
         const double dist2 = d.squaredNorm();
         const bool touching = !(dist2 >= rs * rs);
@@ -643,13 +758,7 @@ void stage_contact_forces(StepContext& c) {
         bodies.j[k] = j;
         bodies.image[k] = static_cast<std::int8_t>(s);
         b.count = k + static_cast<int>(touching);
-        if (!touching & (nb.pair_active[p] != 0)) {  // the contact has just opened
-          nb.pair_active[p] = 0;
-          nb.pair_hist[p] = ContactHistory{};
-          nb.pair_force[p].setZero();
-          nb.pair_torque_i[p].setZero();
-          nb.pair_torque_j[p].setZero();
-        }
+        if (!touching & (ps.active[p] != 0)) open_pair(ps, p);  // the contact has just opened
         if (b.count == PairBatch::B) flush();
       }
     }
@@ -657,60 +766,20 @@ void stage_contact_forces(StepContext& c) {
   }
 }
 
-// Ball-wall contact law, parallel over particles: each writes its own candidate slots.
-void wall_contacts(StepContext& c) {
+// Ball-wall contact law and the loads on the walls, parallel over fixed blocks of particles: each particle
+// writes its own candidate slots, each block its own partial force, torque and contact count per wall;
+// then the blocks are summed in order, so the wall loads do not depend on the thread count.
+void stage_walls(StepContext& c) {
   Particles& P = c.P;
   NeighbourData& nb = c.nb;
   const Index n = c.n;
   const double dt = c.dt;
   const ContactModel& model = c.model;
   const LinearParams& bw = model.ball_wall;
-#pragma omp parallel for schedule(static) if (n >= kParallelMin) num_threads(c.w.threads.team())
-  for (Index i = 0; i < n; ++i) {
-    const double ri = P.radius[i];
-    for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
-      const Wall& wall = c.w.walls[nb.wall_id[q]];
-      const int s = nb.wall_image[q];
-      // the ball, or its periodic image that touches the wall: results in the image's frame
-      const Vec3 xi = s == 0 ? P.x[i] : c.w.periodic.rotate_point(rot(c.R, s), P.x[i]);
-      const Vec3 vi = s == 0 ? P.v[i] : Vec3(rot(c.R, s) * P.v[i]);
-      const Vec3 wi = s == 0 ? P.w[i] : Vec3(rot(c.R, s) * P.w[i]);
-      const auto wc = wall_contact(wall, xi, ri);
-      if (!wc || !(wc->delta > 0.0)) {
-        if (nb.wall_active[q]) {
-          nb.wall_active[q] = 0;
-          nb.wall_hist[q] = ContactHistory{};
-          nb.wall_force[q].setZero();
-          nb.wall_torque[q].setZero();
-        }
-        continue;
-      }
-      ContactGeom cg;
-      cg.n = wc->n;
-      cg.delta = wc->delta;
-      cg.v_rel = (vi - ri * wi.cross(wc->n)) - wall_velocity_at(wall, wc->point);
-      cg.w_rel = wi - wall.motion.omega * wall.motion.axis;
-      cg.r_eff = ri;
-      cg.m_eff = P.mass[i];
-      const ContactOut out = contact_force(bw, model, cg, dt, nb.wall_hist[q]);
-      nb.wall_active[q] = 1;
-      nb.wall_force[q] = out.force;
-      nb.wall_point[q] = wc->point;
-      nb.wall_torque[q] = -ri * wc->n.cross(out.shear) + out.moment;
-    }
-  }
-}
-
-// Force, torque and contact count on each wall: partial sums over fixed blocks of particles (in
-// parallel), then the blocks in order.
-void wall_load_sums(StepContext& c) {
-  const Particles& P = c.P;
-  NeighbourData& nb = c.nb;
-  const Index n = c.n;
   std::vector<Wall>& walls = c.w.walls;
-  const Index nblk = (n + kWallBlock - 1) / kWallBlock;
   const std::size_t nw = walls.size();
-  if (nw == 0) return;  // nothing to sum (and &part[0] of an empty vector would be undefined)
+  if (nw == 0) return;  // no candidates, nothing to sum (and &part[0] of an empty vector would be undefined)
+  const Index nblk = (n + kWallBlock - 1) / kWallBlock;
   auto& part = nb.wall_block_load;
   if (part.size() != static_cast<std::size_t>(nblk) * nw)
     part.assign(static_cast<std::size_t>(nblk) * nw, {});
@@ -718,41 +787,65 @@ void wall_load_sums(StepContext& c) {
   axis_point.resize(nw);
   for (std::size_t k = 0; k < nw; ++k) axis_point[k] = wall_axis_point(walls[k]);
 #pragma omp parallel for schedule(static) if (n >= kParallelMin) num_threads(c.w.threads.team())
-  for (Index b = 0; b < nblk; ++b) {
-    NeighbourData::WallLoad* L = &part[static_cast<std::size_t>(b) * nw];
+  for (Index blk = 0; blk < nblk; ++blk) {
+    NeighbourData::WallLoad* L = &part[static_cast<std::size_t>(blk) * nw];
     for (std::size_t k = 0; k < nw; ++k) L[k] = NeighbourData::WallLoad{};
-    const Index end = std::min<Index>(n, (b + 1) * kWallBlock);
-    for (Index i = b * kWallBlock; i < end; ++i)
+    const Index end = std::min<Index>(n, (blk + 1) * kWallBlock);
+    for (Index i = blk * kWallBlock; i < end; ++i) {
+      const double ri = P.radius[i];
       for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
-        if (!nb.wall_active[q]) continue;
-        NeighbourData::WallLoad& l = L[nb.wall_id[q]];
-        l.force -= nb.wall_force[q];
-        // reaction of the ball's force (applied at x_i - R n, the ball's lever arm) and of its rolling
-        // moment: wall_torque[q] is the ball's torque about its centre, so this is exactly minus the
-        // ball's angular-momentum change about the axis point
+        const Index id = nb.wall_id[q];
+        const Wall& wall = walls[id];
         const int s = nb.wall_image[q];
+        // the ball, or its periodic image that touches the wall: results in the image's frame
         const Vec3 xi = s == 0 ? P.x[i] : c.w.periodic.rotate_point(rot(c.R, s), P.x[i]);
-        l.torque -= (xi - axis_point[nb.wall_id[q]]).cross(nb.wall_force[q]) + nb.wall_torque[q];
+        const Vec3 vi = s == 0 ? P.v[i] : Vec3(rot(c.R, s) * P.v[i]);
+        const Vec3 wi = s == 0 ? P.w[i] : Vec3(rot(c.R, s) * P.w[i]);
+        const auto wc = wall_contact(wall, xi, ri);
+        if (!wc || !(wc->delta > 0.0)) {
+          if (nb.wall_active[q]) {
+            nb.wall_active[q] = 0;
+            nb.wall_hist[q] = ContactHistory{};
+            nb.wall_force[q].setZero();
+            nb.wall_torque[q].setZero();
+          }
+          continue;
+        }
+        ContactGeom cg;
+        cg.n = wc->n;
+        cg.delta = wc->delta;
+        cg.v_rel = (vi - ri * wi.cross(wc->n)) - wall_velocity_at(wall, wc->point);
+        cg.w_rel = wi - wall.motion.omega * wall.motion.axis;
+        cg.r_eff = ri;
+        cg.m_eff = P.mass[i];
+        const ContactOut out = contact_force(bw, model, cg, dt, nb.wall_hist[q]);
+        const Vec3 torque = -ri * wc->n.cross(out.shear) + out.moment;
+        nb.wall_active[q] = 1;
+        nb.wall_force[q] = out.force;
+        nb.wall_point[q] = wc->point;
+        nb.wall_torque[q] = torque;
+        // the wall's load: the reaction of the ball's force (applied at x_i - R n, the ball's lever arm)
+        // and of its rolling moment; `torque` is the ball's torque about its centre, so this is exactly
+        // minus the ball's angular-momentum change about the axis point
+        NeighbourData::WallLoad& l = L[id];
+        l.force -= out.force;
+        l.torque -= (xi - axis_point[id]).cross(out.force) + torque;
         ++l.contacts;
       }
+    }
   }
   for (std::size_t k = 0; k < nw; ++k) {
     Wall& wall = walls[k];
     wall.force.setZero();
     wall.torque.setZero();
     wall.contacts = 0;
-    for (Index b = 0; b < nblk; ++b) {
-      const NeighbourData::WallLoad& l = part[static_cast<std::size_t>(b) * nw + k];
+    for (Index blk = 0; blk < nblk; ++blk) {
+      const NeighbourData::WallLoad& l = part[static_cast<std::size_t>(blk) * nw + k];
       wall.force += l.force;
       wall.torque += l.torque;
       wall.contacts += l.contacts;
     }
   }
-}
-
-void stage_walls(StepContext& c) {
-  wall_contacts(c);
-  wall_load_sums(c);
 }
 
 // Per particle (parallel): the sum of its own pair and wall slots in a fixed order, gravity, local
@@ -776,15 +869,9 @@ bool stage_gather_integrate(StepContext& c) {
       F += nb.pair_force[p];
       T += nb.pair_torque_i[p];
     }
-    for (Index k = nb.col_start[i]; k < nb.col_start[i + 1]; ++k) {
-      const Index p = nb.col_pair[k];
-      if (const int s = nb.pair_image[p]; s != 0) {  // computed on i's image R^s x_i: rotate back
-        F -= rot(c.R, -s) * nb.pair_force[p];
-        T += rot(c.R, -s) * nb.pair_torque_j[p];
-      } else {
-        F -= nb.pair_force[p];
-        T += nb.pair_torque_j[p];
-      }
+    for (Index k = nb.col_start[i]; k < nb.col_start[i + 1]; ++k) {  // already in i's frame
+      F -= nb.col_load[k].force_i;
+      T += nb.col_load[k].torque;
     }
     for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
       if (const int s = nb.wall_image[q]; s != 0) {

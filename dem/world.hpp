@@ -1,10 +1,12 @@
 // The simulated world and its time step. A step is a fixed sequence of named, timed stages:
-//   neighbours      rebuild the Verlet lists if any particle (or wall) moved more than the skin allows
+//   neighbours      rebuild the Verlet lists if any particle (or wall) moved more than the skin allows,
+//                   and the near list of the pairs close to touching (near_skin) when it is out of date
 //   contact_forces  ball-ball contact law, parallel over pairs, each pair writes its own slot; the touching
 //                   pairs go through the law in batches, vectorised (contact_batch.hpp), bitwise the
 //                   scalar contact_force()
-//   walls           ball-wall contact law, parallel over particles (each writes its own candidate
-//                   slots), then the force and torque on each wall summed serially in a fixed order
+//   walls           ball-wall contact law and the loads on the walls, parallel over fixed blocks of
+//                   particles (each writes its own candidate slots and partial loads), then the blocks'
+//                   loads on each wall summed serially in a fixed order
 //   gather_integrate per particle (parallel): the sum of its own pair and wall slots in a fixed order,
 //                   gravity, local damping, and the leapfrog update
 //   move_walls      advance wall poses
@@ -45,6 +47,11 @@ enum class StepStatus { ok, non_finite };
 struct NeighbourSettings {
   double skin = 0.0;           // Verlet skin [m]; 0 = automatic (0.3 * smallest radius)
   bool sort_particles = true;  // re-sort particles by cell at every rebuild (cache locality)
+  // The near list's skin [m] (0 = automatic: 0.1 * skin; at most skin): of the listed pairs, the contact
+  // stage scans only those that were within near_skin of touching when the near list was last built, and
+  // rebuilds it when a particle has moved half of near_skin. It decides no result: every touching pair is
+  // on it (the bits are those of a scan of the whole list, for any value), only how much is scanned.
+  double near_skin = 0.0;
 };
 
 // Verlet lists and contact histories. Indexed by particle slot; rebuilt by rebuild_neighbours().
@@ -52,14 +59,21 @@ struct NeighbourData {
   // ball-ball pairs, half list: row i holds the pairs (i, j) with j > i.
   std::vector<Index> row_start;           // (n + 1)
   std::vector<Index> pair_j;              // (P)
-  std::vector<Index> col_start;           // (n + 1) transpose: pairs where the particle is j, ordered by i
-  std::vector<Index> col_pair;            // (P)
   std::vector<ContactHistory> pair_hist;  // (P)
   std::vector<std::uint8_t> pair_active;  // (P) in contact this step
   std::vector<Vec3> pair_force;           // (P) force on i this step [N]
   std::vector<Vec3> pair_torque_i;        // (P)
-  std::vector<Vec3> pair_torque_j;        // (P) torque on j, in i's frame
   std::vector<std::int8_t> pair_image;    // (P) periodic image of j the pair acts with: R^s x_j (0 = itself)
+  // the transpose, for the gather of body j's loads: column k of particle j lists the pairs (i, j), i < j,
+  // ordered by i; the contact stage writes each pair's loads on j straight into its column slot, in j's
+  // own frame (rotated back from the image), so that the gather reads them in order
+  std::vector<Index> col_start;  // (n + 1)
+  std::vector<Index> pair_col;   // (P) column slot of pair slot p
+  struct ColumnLoad {
+    Vec3 force_i;  // the force on body i, in j's frame: j gets minus it
+    Vec3 torque;   // the torque on j, in j's frame
+  };
+  std::vector<ColumnLoad> col_load;  // (P, column order)
   // ball-wall candidates, per particle
   std::vector<Index> wall_start;          // (n + 1)
   std::vector<Index> wall_id;             // (Q)
@@ -78,6 +92,13 @@ struct NeighbourData {
   };
   std::vector<WallLoad> wall_block_load;
   std::vector<Vec3> wall_axis_point;  // per wall, this step
+  // the near list (NeighbourSettings::near_skin): row i's near pair slots, ascending, are
+  // near_pair[row_start[i] .. row_start[i] + near_count[i]); not part of a checkpoint (rebuilt on demand)
+  std::vector<Index> near_count;  // (n)
+  std::vector<Index> near_pair;   // (P)
+  std::vector<Vec3> x_near_ref;   // positions at its last build
+  double near_skin = 0.0;
+  bool near_valid = false;
   // rebuild bookkeeping
   std::vector<Vec3> x_ref;  // positions at the last rebuild
   std::vector<Vec3> wall_offset_ref;
@@ -114,6 +135,11 @@ StepStatus run_steps(World& w, std::int64_t n);
 // Forces a neighbour rebuild before the next step (e.g. after particles were edited by hand).
 void invalidate_neighbours(World& w);
 void rebuild_neighbours(World& w);
+
+// Torque on body j of pair slot p in the last step, in j's own frame.
+inline Vec3 pair_torque_j(const World& w, Index p) {
+  return w.nb.col_load[static_cast<std::size_t>(w.nb.pair_col[static_cast<std::size_t>(p)])].torque;
+}
 
 // Position of particle slot j as a contact with periodic image shift s sees it (x_j itself for s = 0).
 Vec3 image_position(const World& w, Index j, int s);

@@ -325,7 +325,7 @@ TEST_CASE("2.4 rolling spring, ball-ball: kr 0.03375, M* 1.4175e-5, equal and op
     REQUIRE(w.particles.id[0] == 0);
     REQUIRE(w.nb.pair_active.size() == 1);
     REQUIRE(w.nb.pair_active[0] == 1);
-    const Vec3 ti = w.nb.pair_torque_i[0], tj = w.nb.pair_torque_j[0];
+    const Vec3 ti = w.nb.pair_torque_i[0], tj = dem::pair_torque_j(w, 0);
     // M on ball 0 = -kr theta_rel about z (resists w0 - w1)
     const double expected = -elastic_plastic(kr, mstar, w_rel, dt, k_load, k_back);
     err_moment = std::max(err_moment, std::abs(ti.z() - expected));
@@ -367,7 +367,7 @@ TEST_CASE("2.4 rolling spring: a pure twist gives no rolling moment (ball-ball a
   for (int k = 0; k < 1000; ++k) REQUIRE(dem::step(w) == dem::StepStatus::ok);
   REQUIRE(w.nb.pair_active[0] == 1);
   CHECK(w.nb.pair_torque_i[0].norm() <= 1e-10 * 1.4175e-5);
-  CHECK(w.nb.pair_torque_j[0].norm() <= 1e-10 * 1.4175e-5);
+  CHECK(dem::pair_torque_j(w, 0).norm() <= 1e-10 * 1.4175e-5);
   // ball-wall: spin about the wall normal (z)
   Scene sw = load("rolling_spring_wall");
   sw.world.particles.w[0] = Vec3(0.0, 0.0, 1.0);
