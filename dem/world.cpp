@@ -594,6 +594,10 @@ void build_near_list(StepContext& c) {
   nb.near_skin = std::min(nb.skin, c.w.neighbour.near_skin > 0.0 ? c.w.neighbour.near_skin : 0.1 * nb.skin);
   nb.near_count.resize(static_cast<std::size_t>(n));
   nb.near_pair.resize(nb.pair_j.size());
+  nb.near_col_count.resize(static_cast<std::size_t>(n));
+  nb.near_col.resize(nb.pair_j.size());
+  nb.col_is_near.resize(nb.pair_j.size());
+  std::uint8_t* col_is_near = nb.col_is_near.data();
   const PairSlots ps(nb);
   const Index* row_start = nb.row_start.data();
   Index* near_count = nb.near_count.data();
@@ -607,12 +611,24 @@ void build_near_list(StepContext& c) {
     for (Index p = row_start[i]; p < row_start[i + 1]; ++p) {
       const Index j = ps.pair_j[p];
       const double cut = radius[i] + radius[j] + margin;
-      if ((x[i] - pair_partner(c, x, j, ps.image[p])).squaredNorm() < cut * cut)
+      const bool near = (x[i] - pair_partner(c, x, j, ps.image[p])).squaredNorm() < cut * cut;
+      if (near)
         near_pair[m++] = p;
       else if (ps.active[p])
         open_pair(ps, p);
+      col_is_near[ps.pair_col[p]] = near;
     }
     near_count[i] = m - row_start[i];
+  }
+  const Index* col_start = nb.col_start.data();
+  Index* near_col_count = nb.near_col_count.data();
+  Index* near_col = nb.near_col.data();
+#pragma omp parallel for schedule(static) if (n >= kParallelMin) num_threads(c.w.threads.team())
+  for (Index j = 0; j < n; ++j) {
+    Index m = col_start[j];
+    for (Index k = col_start[j]; k < col_start[j + 1]; ++k)
+      if (col_is_near[k]) near_col[m++] = k;
+    near_col_count[j] = m - col_start[j];
   }
   nb.x_near_ref = c.P.x;
   nb.near_valid = true;
@@ -865,13 +881,17 @@ bool stage_gather_integrate(StepContext& c) {
   for (Index i = 0; i < n; ++i) {
     Vec3 F = P.mass[i] * g;
     Vec3 T = Vec3::Zero();
-    for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p) {
+    // the row's near pairs only (build_near_list): the others carry no load, and adding an exact zero
+    // changes no sum (but the sign of a zero, which a gravity without a -0 component never makes)
+    for (Index m = nb.row_start[i]; m < nb.row_start[i] + nb.near_count[i]; ++m) {
+      const Index p = nb.near_pair[m];
       F += nb.pair_force[p];
       T += nb.pair_torque_i[p];
     }
-    for (Index k = nb.col_start[i]; k < nb.col_start[i + 1]; ++k) {  // already in i's frame
-      F -= nb.col_load[k].force_i;
-      T += nb.col_load[k].torque;
+    for (Index m = nb.col_start[i]; m < nb.col_start[i] + nb.near_col_count[i]; ++m) {  // in i's frame
+      const NeighbourData::ColumnLoad& l = nb.col_load[nb.near_col[m]];
+      F -= l.force_i;
+      T += l.torque;
     }
     for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
       if (const int s = nb.wall_image[q]; s != 0) {

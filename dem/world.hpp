@@ -96,7 +96,11 @@ struct NeighbourData {
   // near_pair[row_start[i] .. row_start[i] + near_count[i]); not part of a checkpoint (rebuilt on demand)
   std::vector<Index> near_count;  // (n)
   std::vector<Index> near_pair;   // (P)
-  std::vector<Vec3> x_near_ref;   // positions at its last build
+  // and column j's near column slots, ascending: near_col[col_start[j] .. col_start[j] + near_col_count[j])
+  std::vector<Index> near_col_count;      // (n)
+  std::vector<Index> near_col;            // (P)
+  std::vector<std::uint8_t> col_is_near;  // (P, column order) scratch of the build
+  std::vector<Vec3> x_near_ref;           // positions at its last build
   double near_skin = 0.0;
   bool near_valid = false;
   // rebuild bookkeeping
