@@ -46,6 +46,19 @@ if(RINGSHEAR_SANITIZE)
   target_link_options(ringshear_sanitizers INTERFACE -fsanitize=address,undefined)
 endif()
 target_link_libraries(ringshear_warnings INTERFACE ringshear_sanitizers)
+# The few sources where the tests spend their time (the engine's step, the Gaussian process) are built at
+# -O1 under the sanitizers, as AddressSanitizer's documentation advises: unoptimised Eigen under ASan runs
+# hundreds of times slower than in the release build (the surrogate recovery test took 166 s instead of
+# 0.3 s), and -O1 keeps every check. The rest of the debug build stays at -O0 (fast to compile). -g1 (line
+# tables) is enough for the sanitizers' stack traces and compiles faster than full debug information.
+if(RINGSHEAR_SANITIZE AND CMAKE_BUILD_TYPE STREQUAL "Debug")
+  string(REPLACE "-g" "-g1" CMAKE_CXX_FLAGS_DEBUG "${CMAKE_CXX_FLAGS_DEBUG}")
+endif()
+function(ringshear_hot_sources)
+  if(RINGSHEAR_SANITIZE AND CMAKE_BUILD_TYPE STREQUAL "Debug")
+    set_property(SOURCE ${ARGN} APPEND PROPERTY COMPILE_OPTIONS -O1)
+  endif()
+endfunction()
 
 # Git commit recorded in every output (provenance): regenerated at every build, not only at configure
 # time, so results never carry a stale commit (cmake/git_commit.cmake; "-dirty" for local changes).

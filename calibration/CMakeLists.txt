@@ -3,6 +3,7 @@
 # Gauss-Newton uncertainty).
 find_package(NLopt REQUIRED)
 add_library(calibration STATIC optimizer.cpp morris.cpp sensitivity.cpp gp.cpp surrogate.cpp)
+ringshear_hot_sources(gp.cpp surrogate.cpp)
 target_include_directories(calibration PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(calibration PUBLIC NLopt::nlopt Eigen3::Eigen PRIVATE ringshear_warnings)
 

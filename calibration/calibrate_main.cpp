@@ -113,7 +113,8 @@ int main(int argc, char** argv) {
       ->check(cli_checks::non_empty_path());
   app.add_option("--report-dir", s.report_dir, "where the report goes (default reports)")
       ->check(cli_checks::non_empty_path());
-  app.add_option("--jobs", ro.jobs, "cases at a time (default: fill the cores)")
+  app.add_option("--jobs", ro.jobs,
+                 "cases at a time (default: fill the cores, or OMP_NUM_THREADS of them if set)")
       ->check(cli_checks::at_least(1));
   app.add_option("--threads", ro.threads, "OpenMP threads per case (default: cores / jobs)")
       ->check(cli_checks::at_least(1));

@@ -7,6 +7,7 @@ add_library(dem STATIC
 # sqrt without errno and no FP traps assumed, so that the batched kernel vectorises: its sqrt and its
 # selects (the values are the same; neither flag allows reassociation)
 set_source_files_properties(contact_batch.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+ringshear_hot_sources(contact_batch.cpp walls.cpp world.cpp periodic.cpp averaging.cpp)
 target_include_directories(dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dem PUBLIC common Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE ringshear_warnings)
 

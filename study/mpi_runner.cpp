@@ -50,7 +50,7 @@ StudyOutcome run_study_mpi(const Plan& plan, const RunOptions& opt) {
   if (size == 1) return run_study(plan, opt);
   const std::string study_dir = opt.out_root + "/" + plan.name;
   const std::string cache = opt.cache_dir.empty() ? opt.out_root + "/specimens" : opt.cache_dir;
-  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int cores = core_budget();
   omp_set_num_threads(opt.threads > 0 ? opt.threads : std::max(1, cores / size));
 
   if (rank != 0) {  // worker

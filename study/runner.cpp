@@ -192,6 +192,16 @@ bool launched_by_mpirun() {
   return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK");
 }
 
+int core_budget() {
+  const int machine = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const char* env = std::getenv("OMP_NUM_THREADS");
+  if (env == nullptr) return machine;
+  char* end = nullptr;
+  const long n = std::strtol(env, &end, 10);  // "4" or the first of a list "4,2"
+  if (end == env || n < 1) return machine;
+  return static_cast<int>(std::min<long>(n, machine));
+}
+
 StudyOutcome run_study(const Plan& plan, const RunOptions& opt) {
   StudyOutcome out;
   out.cases = static_cast<int>(plan.cases.size());
@@ -249,7 +259,7 @@ StudyOutcome run_study(const Plan& plan, const RunOptions& opt) {
     return out;
   }
 
-  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int cores = core_budget();
   int jobs = opt.jobs > 0 ? opt.jobs : std::min<int>(cores, static_cast<int>(todo.size()));
   const int threads = opt.threads > 0 ? opt.threads : std::max(1, cores / jobs);
   log("running " + std::to_string(todo.size()) + " case(s): " + std::to_string(jobs) + " at a time, " +

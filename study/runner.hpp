@@ -53,6 +53,11 @@ struct StudyOutcome {
 // The plan's cases as their directories under study_dir record them (what run_study returns).
 std::vector<CaseOutcome> read_outcomes(const Plan& plan, const std::string& study_dir);
 
+// The cores a study may use: the machine's, or fewer when OMP_NUM_THREADS is set (its first value),
+// so that `OMP_NUM_THREADS=1 study run ...` keeps to one core (cases one at a time, one thread each)
+// and two studies started side by side that way do not oversubscribe the machine.
+int core_budget();
+
 // Serial/threaded runner (this process).
 StudyOutcome run_study(const Plan& plan, const RunOptions& opt);
 

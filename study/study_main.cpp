@@ -88,7 +88,8 @@ int main(int argc, char** argv) {
       ->check(cli_checks::non_empty_path());
   run->add_option("--cache", ro.cache_dir, "prepared-specimen cache (default OUT/specimens)")
       ->check(cli_checks::non_empty_path());
-  run->add_option("--jobs", ro.jobs, "cases at a time (default: fill the cores)")
+  run->add_option("--jobs", ro.jobs,
+                  "cases at a time (default: fill the cores, or OMP_NUM_THREADS of them if set)")
       ->check(cli_checks::at_least(1));
   run->add_option("--threads", ro.threads, "OpenMP threads per case (default: cores / jobs)")
       ->check(cli_checks::at_least(1));

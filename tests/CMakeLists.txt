@@ -34,14 +34,19 @@ endfunction()
 ringshear_add_tests(dem dem_scene)
 ringshear_add_tests(ringshear ringshear)
 
-# The user's command on the smoke case, and a real kill -9 / resume of it.
+# The user's command on the smoke case, and a real kill -9 / resume of it. The smoke specimen that
+# study_run_smoke prepares (${smoke_specimens}) is copied into the caches of the other smoke-based
+# pipeline tests (fixture smoke_run), so it is prepared once per ctest run instead of five times (its
+# preparation is three quarters of a smoke case's cost).
+set(smoke_specimens ${CMAKE_BINARY_DIR}/test-runs/specimens)
 add_test(NAME study_run_smoke COMMAND study_cli run sweeps/smoke.toml --out ${CMAKE_BINARY_DIR}/test-runs --quiet
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 add_test(NAME study_kill_and_resume_smoke
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ringshear/kill_resume.sh $<TARGET_FILE:study_cli>
-                 ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-kill-resume)
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-kill-resume ${smoke_specimens})
 set_tests_properties(study_run_smoke study_kill_and_resume_smoke PROPERTIES LABELS ringshear-pipeline
                      ENVIRONMENT OMP_NUM_THREADS=1)
+set_tests_properties(study_kill_and_resume_smoke PROPERTIES FIXTURES_REQUIRED smoke_run)
 # The smoke fingerprint: the smoke case's result files against tests/ringshear/fingerprint.csv and its
 # results version, and reports/quick.md of this code's results version (dem/ringshear/provenance.hpp).
 # (from an empty directory: a smoke case left by an older build would otherwise be reused unchecked)
@@ -55,20 +60,32 @@ set_tests_properties(ringshear_smoke_fingerprint PROPERTIES LABELS ringshear-pip
 ringshear_add_tests(study study_lib study_runner)
 add_test(NAME study_driver_smoke_sweep
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study/study_cli.sh $<TARGET_FILE:study_cli> ${PROJECT_SOURCE_DIR}
-                 ${CMAKE_BINARY_DIR}/test-study)
-set_tests_properties(study_driver_smoke_sweep PROPERTIES LABELS study-pipeline ENVIRONMENT OMP_NUM_THREADS=1)
+                 ${CMAKE_BINARY_DIR}/test-study ${smoke_specimens})
+set_tests_properties(study_driver_smoke_sweep PROPERTIES LABELS study-pipeline ENVIRONMENT OMP_NUM_THREADS=1
+                     FIXTURES_REQUIRED smoke_run)
 # study bench and study export-liggghts on the smoke case (fields parse and are positive; not a timing test)
 add_test(NAME study_bench_smoke
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study/bench_cli.sh $<TARGET_FILE:study_cli> ${PROJECT_SOURCE_DIR}
-                 ${CMAKE_BINARY_DIR}/test-bench)
-set_tests_properties(study_bench_smoke PROPERTIES LABELS study-pipeline ENVIRONMENT OMP_NUM_THREADS=1)
+                 ${CMAKE_BINARY_DIR}/test-bench ${smoke_specimens})
+set_tests_properties(study_bench_smoke PROPERTIES LABELS study-pipeline ENVIRONMENT OMP_NUM_THREADS=1
+                     FIXTURES_REQUIRED smoke_run)
 ringshear_add_tests(calibration calibrator)
-# Synthetic recovery at smoke scale: targets at known friction, calibration from a distant start, kill -9
-# and rerun, sensitivity and report (about 3 minutes on 2 cores).
+# Synthetic recovery at smoke scale (tests/calibration/recovery.sh), in two tests that run side by side on
+# one core each: on the targets' own packing (targets at known friction, calibration from a distant start,
+# kill -9 and rerun, sensitivity, Morris, report, MPI; about 6 minutes on one core) and across packings
+# (targets from packings A, the surrogate fitting on packings B; about 11 minutes on one core, the longest
+# test, so COST starts it first).
 add_test(NAME calibration_synthetic_recovery
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/calibration/recovery.sh $<TARGET_FILE:study_cli>
-                 $<TARGET_FILE:calibrate_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-recovery)
-set_tests_properties(calibration_synthetic_recovery PROPERTIES LABELS calibration-pipeline RUN_SERIAL TRUE)
+                 $<TARGET_FILE:calibrate_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-recovery same-packing)
+add_test(NAME calibration_recovery_across_packings
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/calibration/recovery.sh $<TARGET_FILE:study_cli>
+                 $<TARGET_FILE:calibrate_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-recovery-across
+                 across-packings)
+set_tests_properties(calibration_synthetic_recovery calibration_recovery_across_packings PROPERTIES
+                     LABELS calibration-pipeline ENVIRONMENT OMP_NUM_THREADS=1)
+set_tests_properties(calibration_recovery_across_packings PROPERTIES COST 1000)
+set_tests_properties(calibration_synthetic_recovery PROPERTIES COST 500)
 
 
 # Hardening (issue 14): the bad-input corpus (every input refused before anything runs, with its
@@ -84,14 +101,14 @@ set_tests_properties(hardening_bad_input_corpus PROPERTIES LABELS hardening ENVI
 # and a full disk on a tmpfs (root only: "Skipped" otherwise, with the reason).
 add_test(NAME hardening_reference_run
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hardening/reference.sh $<TARGET_FILE:study_cli> ${PROJECT_SOURCE_DIR}
-                 ${CMAKE_BINARY_DIR}/test-hardening)
+                 ${CMAKE_BINARY_DIR}/test-hardening ${smoke_specimens})
 add_test(NAME hardening_faults
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hardening/faults.sh $<TARGET_FILE:study_cli>
                  $<TARGET_FILE:calibrate_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-hardening)
 add_test(NAME hardening_disk_full
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hardening/disk_full.sh $<TARGET_FILE:study_cli> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_BINARY_DIR}/test-hardening)
-set_tests_properties(hardening_reference_run PROPERTIES FIXTURES_SETUP hardening_ref)
+set_tests_properties(hardening_reference_run PROPERTIES FIXTURES_SETUP hardening_ref FIXTURES_REQUIRED smoke_run)
 set_tests_properties(hardening_faults hardening_disk_full PROPERTIES FIXTURES_REQUIRED hardening_ref)
 set_tests_properties(hardening_disk_full PROPERTIES SKIP_RETURN_CODE 77)
 set_tests_properties(hardening_reference_run hardening_faults hardening_disk_full PROPERTIES LABELS hardening-pipeline

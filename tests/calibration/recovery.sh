@@ -13,14 +13,24 @@
 #   8. across packings: targets from packings A, the surrogate fit on packings B (step 8 below).
 # packing = specimen (each parameter set shears the same prepared specimens) keeps an evaluation to one
 # 5 s shear per case; with the same packing as the targets the objective is exactly 0 at the truth.
+#
+# PART (5th argument): "same-packing" runs steps 1-7, "across-packings" step 8, "all" (the default) both.
+# ctest runs the two parts as two tests side by side, one core each (calibration_synthetic_recovery and
+# calibration_recovery_across_packings), each in its own WORK.
 set -uo pipefail
-study="$1"; calibrate="$2"; src="$3"; work="$4"
+study="$1"; calibrate="$2"; src="$3"; work="$4"; part="${5:-all}"
+case "$part" in all|same-packing|across-packings) ;; *) echo "unknown part '$part' (all, same-packing, across-packings)"; exit 2;; esac
 rm -rf "$work"; mkdir -p "$work"
 cache="$work/specimens"
 fail() { echo "FAILED: $*"; exit 1; }
 # tolerances on the recovered parameters; see tests/calibration/README.md for how they were chosen
 tol_mu=0.05; tol_mur=0.05
 
+common=(--base "$src/tests/calibration/recovery_base.toml"
+        --free contact.ball_ball.mu=0.2:1.0:0.3 --free contact.ball_ball.mu_r=0:0.7:0.05
+        --packing specimen --report-dir "$work/reports" --cache "$cache" --quiet)
+
+if [ "$part" != across-packings ]; then
 # 1. targets at the truth
 "$study" run "$src/tests/calibration/recovery_targets.toml" --out "$work" --cache "$cache" --no-report --quiet \
   > "$work/targets.log" 2>&1 || fail "target study: $(tail -5 "$work/targets.log")"
@@ -29,9 +39,6 @@ tol_mu=0.05; tol_mur=0.05
 [ "$(grep -c ',HR\|^200' "$work/targets.csv")" -eq 6 ] || fail "expected 6 target rows: $(cat "$work/targets.csv")"
 echo "1. targets: $(grep -c '^200' "$work/targets.csv") rows"
 
-common=(--base "$src/tests/calibration/recovery_base.toml"
-        --free contact.ball_ball.mu=0.2:1.0:0.3 --free contact.ball_ball.mu_r=0:0.7:0.05
-        --packing specimen --report-dir "$work/reports" --cache "$cache" --quiet)
 args=(--target "$work/targets.csv" --out "$work/cal" --max-evals 30 "${common[@]}")
 
 # 2. malformed targets: line number and reason, nothing run
@@ -113,6 +120,9 @@ if command -v mpirun >/dev/null && ldd "$calibrate" | grep -q libmpi; then
 else
   echo "7. skipped: calibrate built without MPI"
 fi
+fi  # same-packing
+
+if [ "$part" != same-packing ]; then
 # 8. across packings (issue #12 item 5): targets from packings A (case.seed 7, 8, 9: the mean, sigma the
 #    measured seed-to-seed sd), fit on packings B (every evaluation the mean of case.seed 99 and 100; the
 #    noise replicates 101..104), from the distant start, with the surrogate: J is not 0 at the truth, and
@@ -137,4 +147,5 @@ for spec in "mu 0.5 0.8" "mu_r 0.25 0.7"; do
   awk -v s="$se" -v r="$3" 'BEGIN { exit !(s < 0.15 * r) }' || fail "$1: standard error $se above 15 % of the range $r"
 done
 echo "   $(grep -c . "$work/calB/evaluations.csv") evaluation rows, $(grep '^simulations,' "$work/calB/result.csv" | cut -d, -f2) simulations"
+fi  # across-packings
 echo "passed"

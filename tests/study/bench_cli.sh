@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # `study bench` and `study export-liggghts` on the smoke case (functional, not a timing test):
-#   1. study bench sweeps/smoke.toml --steps 200 --repeats 1 prepares the specimen into OUT/specimens and
-#      prints one line whose fields parse and are positive (timings are not compared with anything)
+#   1. study bench sweeps/smoke.toml --steps 200 --repeats 1 prepares the specimen into OUT/specimens (or
+#      reuses the one copied there from study_run_smoke's cache, the 4th argument) and prints one line whose fields parse and are positive (timings are not compared with anything)
 #   2. a second bench reuses the cached specimen and runs the same 200 steps (steps=200)
 #   3. study export-liggghts writes specimen.data with every ball, the four STL meshes (inner cylinder
 #      vertices at r = 15 mm, outer at 30 mm, every bottom-mesh vertex between the platen and the
@@ -9,6 +9,10 @@
 set -uo pipefail
 study="$1"; src="$2"; work="$3"
 rm -rf "$work"; mkdir -p "$work"
+# Optional 4th argument: a directory of prepared specimens (the smoke specimen of study_run_smoke) copied
+# into this test's cache first, so that the test does not prepare the same specimen again.
+seed_cache() { [ -n "${1:-}" ] && [ -d "$1" ] && mkdir -p "$2" && cp "$1"/*.ckpt "$2"/ 2>/dev/null; true; }
+seed_cache "${4:-}" "$work/specimens"
 fail() { echo "FAILED: $*"; exit 1; }
 field() { echo "$1" | tr ' ' '\n' | sed -n "s/^$2=//p"; }
 positive() { awk -v x="$1" 'BEGIN { exit !(x + 0 > 0) }'; }

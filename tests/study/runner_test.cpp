@@ -5,10 +5,13 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <catch2/catch.hpp>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
 
 #include "dem/common/files.hpp"
 #include "dem/ringshear/case_record.hpp"
@@ -91,4 +94,26 @@ TEST_CASE("run_study's records: status and metrics of every plan case, in plan o
   CHECK_FALSE(v[5].record.metrics);
   CHECK(v[5].state_text() == "running");
   fs::remove_all(root);
+}
+
+TEST_CASE("core budget: the machine's cores, or OMP_NUM_THREADS of them when set", "[study][runner]") {
+  const char* old = std::getenv("OMP_NUM_THREADS");
+  const std::string saved = old ? old : "";
+  const int machine = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  unsetenv("OMP_NUM_THREADS");
+  CHECK(study::core_budget() == machine);
+  setenv("OMP_NUM_THREADS", "1", 1);
+  CHECK(study::core_budget() == 1);
+  setenv("OMP_NUM_THREADS", "1,3", 1);  // a nested list: its first level
+  CHECK(study::core_budget() == 1);
+  setenv("OMP_NUM_THREADS", "100000", 1);  // never more than the machine has
+  CHECK(study::core_budget() == machine);
+  setenv("OMP_NUM_THREADS", "zero", 1);  // not a number: ignored
+  CHECK(study::core_budget() == machine);
+  setenv("OMP_NUM_THREADS", "0", 1);
+  CHECK(study::core_budget() == machine);
+  if (old)
+    setenv("OMP_NUM_THREADS", saved.c_str(), 1);
+  else
+    unsetenv("OMP_NUM_THREADS");
 }

@@ -10,6 +10,10 @@ study="$1"; src="$2"; work="$3"
 sweep="$src/tests/study/smoke_sweep.toml"
 rm -rf "$work"; mkdir -p "$work"
 cache="$work/specimens"
+# Optional 4th argument: a directory of prepared specimens (the smoke specimen of study_run_smoke) copied
+# into this test's cache first, so that the test does not prepare the same specimen again.
+seed_cache() { [ -n "${1:-}" ] && [ -d "$1" ] && mkdir -p "$2" && cp "$1"/*.ckpt "$2"/ 2>/dev/null; true; }
+seed_cache "${4:-}" "$cache"
 fail() { echo "FAILED: $*"; exit 1; }
 # drop the last two columns, wall_s and threads (they measure the machine, not the results)
 strip() { sed -E 's/,[^,]*,[^,]*$//' "$1"; }
