@@ -70,22 +70,16 @@ add_test(NAME study_bench_smoke
 set_tests_properties(study_bench_smoke PROPERTIES LABELS study-pipeline ENVIRONMENT OMP_NUM_THREADS=1
                      FIXTURES_REQUIRED smoke_run)
 ringshear_add_tests(calibration calibrator)
-# Synthetic recovery at smoke scale (tests/calibration/recovery.sh), in two tests that run side by side on
-# one core each: on the targets' own packing (targets at known friction, calibration from a distant start,
-# kill -9 and rerun, sensitivity, Morris, report, MPI; about 6 minutes on one core) and across packings
-# (targets from packings A, the surrogate fitting on packings B; about 11 minutes on one core, the longest
-# test, so COST starts it first).
+# Synthetic recovery at smoke scale (tests/calibration/recovery.sh): targets at known friction, calibration
+# from a distant start, kill -9 and rerun, sensitivity, Morris, report, MPI, and the recovery across
+# packings; about 13 minutes on 2 cores, the longest test, alone on both cores (RUN_SERIAL). Run on one
+# core each, as two tests side by side (the script's parts same-packing and across-packings), it took
+# longer: the across-packings part alone exceeded 15 minutes on one core.
 add_test(NAME calibration_synthetic_recovery
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/calibration/recovery.sh $<TARGET_FILE:study_cli>
-                 $<TARGET_FILE:calibrate_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-recovery same-packing)
-add_test(NAME calibration_recovery_across_packings
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/calibration/recovery.sh $<TARGET_FILE:study_cli>
-                 $<TARGET_FILE:calibrate_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-recovery-across
-                 across-packings)
-set_tests_properties(calibration_synthetic_recovery calibration_recovery_across_packings PROPERTIES
-                     LABELS calibration-pipeline ENVIRONMENT OMP_NUM_THREADS=1)
-set_tests_properties(calibration_recovery_across_packings PROPERTIES COST 1000)
-set_tests_properties(calibration_synthetic_recovery PROPERTIES COST 500)
+                 $<TARGET_FILE:calibrate_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-recovery all)
+set_tests_properties(calibration_synthetic_recovery PROPERTIES LABELS calibration-pipeline RUN_SERIAL TRUE
+                     TIMEOUT 2400)
 
 
 # Hardening (issue 14): the bad-input corpus (every input refused before anything runs, with its

@@ -14,9 +14,8 @@
 # packing = specimen (each parameter set shears the same prepared specimens) keeps an evaluation to one
 # 5 s shear per case; with the same packing as the targets the objective is exactly 0 at the truth.
 #
-# PART (5th argument): "same-packing" runs steps 1-7, "across-packings" step 8, "all" (the default) both.
-# ctest runs the two parts as two tests side by side, one core each (calibration_synthetic_recovery and
-# calibration_recovery_across_packings), each in its own WORK.
+# PART (5th argument): "same-packing" runs steps 1-7, "across-packings" step 8, "all" (the default, what
+# ctest runs) both, in that order, sharing WORK and its specimen cache.
 set -uo pipefail
 study="$1"; calibrate="$2"; src="$3"; work="$4"; part="${5:-all}"
 case "$part" in all|same-packing|across-packings) ;; *) echo "unknown part '$part' (all, same-packing, across-packings)"; exit 2;; esac
