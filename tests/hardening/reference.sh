@@ -4,9 +4,8 @@
 set -euo pipefail
 study="$1"; src="$2"; work="$3"
 rm -rf "$work"; mkdir -p "$work"
-# Optional 4th argument: a directory of prepared specimens (the smoke specimen of study_run_smoke) copied
-# into this test's cache first, so that the test does not prepare the same specimen again.
-seed_cache() { [ -n "${1:-}" ] && [ -d "$1" ] && mkdir -p "$2" && cp "$1"/*.ckpt "$2"/ 2>/dev/null; true; }
+# Optional 4th argument: prepared specimens to copy into this test's cache first (tests/seed_cache.sh).
+. "$(dirname "$0")/../seed_cache.sh"
 seed_cache "${4:-}" "$work/cache"
 "$study" run "$src/tests/hardening/faults_sweep.toml" --out "$work/ref" --cache "$work/cache" --no-report --quiet \
   --jobs 1 > "$work/ref.log" 2>&1 || { echo "reference run failed:"; tail -5 "$work/ref.log"; exit 1; }

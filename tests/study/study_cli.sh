@@ -10,9 +10,8 @@ study="$1"; src="$2"; work="$3"
 sweep="$src/tests/study/smoke_sweep.toml"
 rm -rf "$work"; mkdir -p "$work"
 cache="$work/specimens"
-# Optional 4th argument: a directory of prepared specimens (the smoke specimen of study_run_smoke) copied
-# into this test's cache first, so that the test does not prepare the same specimen again.
-seed_cache() { [ -n "${1:-}" ] && [ -d "$1" ] && mkdir -p "$2" && cp "$1"/*.ckpt "$2"/ 2>/dev/null; true; }
+# Optional 4th argument: prepared specimens to copy into this test's cache first (tests/seed_cache.sh).
+. "$(dirname "$0")/../seed_cache.sh"
 seed_cache "${4:-}" "$cache"
 fail() { echo "FAILED: $*"; exit 1; }
 # drop the last two columns, wall_s and threads (they measure the machine, not the results)
