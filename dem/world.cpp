@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <utility>
 
 #include "dem/contact_batch.hpp"
 #include "dem/hash.hpp"
@@ -17,6 +18,24 @@ namespace {
 constexpr Index kParallelMin = 1024;
 // particles per block of the wall-load sums (fixed: the sums must not depend on the thread count)
 constexpr Index kWallBlock = 512;
+
+// Thread t's share [first, second) of the items 0 .. n-1 of a parallel loop when the work of items [0, i)
+// is work[i] (non-decreasing, work[0] = 0, n + 1 entries): contiguous ranges of about equal work, the
+// same ranges at every step while the work does not change (each thread keeps its items in its cache).
+// On the ring (particles sorted by cell) a static split by count gave one of two threads about 1.45x the
+// other's contacts (perf samples of the contact stage). Which thread takes an item decides no result.
+std::pair<Index, Index> balanced_range(const Index* work, Index n, int t, int threads) {
+  if (threads <= 1) return {0, n};
+  const auto bound = [&](int k) -> Index {
+    if (k <= 0) return 0;
+    if (k >= threads) return n;
+    const double target = static_cast<double>(work[n]) * k / threads;
+    return static_cast<Index>(std::lower_bound(work, work + n + 1, target,
+                                               [](Index a, double x) { return static_cast<double>(a) < x; }) -
+                              work);
+  };
+  return {std::min(bound(t), n), std::min(bound(t + 1), n)};
+}
 
 struct Timer {
   Profile& p;
@@ -90,10 +109,6 @@ bool invariant_under(const Wall& wall, const RotationalPeriodic& per) {
   if (const auto* c = std::get_if<CylinderWall>(&wall.shape)) return parallel(c->axis) && on_axis(c->base);
   if (const auto* pl = std::get_if<PlaneWall>(&wall.shape)) return parallel(pl->normal);
   return false;
-}
-
-bool finite(const Vec3& a) {
-  return std::isfinite(a.x()) && std::isfinite(a.y()) && std::isfinite(a.z());
 }
 
 double max_wall_displacement(const World& w) {
@@ -630,6 +645,9 @@ void build_near_list(StepContext& c) {
       if (col_is_near[k]) near_col[m++] = k;
     near_col_count[j] = m - col_start[j];
   }
+  nb.near_work.resize(static_cast<std::size_t>(n) + 1);
+  nb.near_work[0] = 0;
+  for (Index i = 0; i < n; ++i) nb.near_work[i + 1] = nb.near_work[i] + near_count[i] + 1;
   nb.x_near_ref = c.P.x;
   nb.near_valid = true;
 }
@@ -731,6 +749,7 @@ void stage_contact_forces(StepContext& c) {
   const Index* row_start = c.nb.row_start.data();
   const Index* near_count = c.nb.near_count.data();
   const Index* near_pair = c.nb.near_pair.data();
+  const Index* near_work = c.nb.near_work.data();
   const Vec3* x = c.P.x.data();
   const Vec3* v = c.P.v.data();
   const Vec3* w = c.P.w.data();
@@ -745,8 +764,8 @@ void stage_contact_forces(StepContext& c) {
       store_batch(c, ps, bodies, b);
       b.count = 0;
     };
-#pragma omp for schedule(static) nowait
-    for (Index i = 0; i < n; ++i) {
+    const auto [first, last] = balanced_range(near_work, n, omp_get_thread_num(), omp_get_num_threads());
+    for (Index i = first; i < last; ++i) {
       const Vec3 xi = x[i];
       const double ri = radius[i];
       for (Index m = row_start[i]; m < row_start[i] + near_count[i]; ++m) {
@@ -802,7 +821,9 @@ void stage_walls(StepContext& c) {
   auto& axis_point = nb.wall_axis_point;
   axis_point.resize(nw);
   for (std::size_t k = 0; k < nw; ++k) axis_point[k] = wall_axis_point(walls[k]);
-#pragma omp parallel for schedule(static) if (n >= kParallelMin) num_threads(c.w.threads.team())
+    // dynamic over the blocks: their work is uneven (most candidates are near the platens); a block's
+    // partial loads are its own whichever thread sums them
+#pragma omp parallel for schedule(dynamic, 1) if (n >= kParallelMin) num_threads(c.w.threads.team())
   for (Index blk = 0; blk < nblk; ++blk) {
     NeighbourData::WallLoad* L = &part[static_cast<std::size_t>(blk) * nw];
     for (std::size_t k = 0; k < nw; ++k) L[k] = NeighbourData::WallLoad{};
@@ -922,7 +943,9 @@ bool stage_gather_integrate(StepContext& c) {
       P.w[i] += (dt * P.inv_inertia[i]) * T;
       P.x[i] += dt * P.v[i];
     }
-    bad = bad || !finite(P.x[i]) || !finite(P.v[i]) || !finite(P.w[i]);
+    // finite without a branch per component: a - a is 0 for a finite a, NaN for an infinity or a NaN
+    const Vec3 z = (P.x[i] - P.x[i]) + (P.v[i] - P.v[i]) + (P.w[i] - P.w[i]);
+    bad |= !(z.x() + z.y() + z.z() == 0.0);
   }
   return bad;
 }

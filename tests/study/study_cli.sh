@@ -49,7 +49,7 @@ for _ in $(seq 1 1200); do
   grep -q ',complete,' "$work/b/smoke_sweep/summary.csv" 2>/dev/null && break
   sleep 0.05
 done
-sleep 1
+# at once: the second case is about 1 s of shear on a fast machine (a 1-s wait let the study finish)
 kill -9 $pid 2>/dev/null || fail "study finished before it could be killed"
 wait $pid 2>/dev/null
 "$study" run "$sweep" --out "$work/b" --cache "$cache" --no-report --quiet > "$work/b2.log" 2>&1
