@@ -8,6 +8,8 @@
 // function was dispatched to (tests/dem/contact_batch_test.cpp checks this on random contacts).
 #pragma once
 
+#include <cstddef>
+
 #include "dem/contact_params.hpp"
 #include "dem/types.hpp"
 
@@ -22,8 +24,11 @@ struct alignas(64) PairBatch {
   static constexpr int B = kContactBatch;
   int count = 0;
   Index slot[B];  // the pair's slot in NeighbourData (the caller's bookkeeping)
-  // inputs
-  double dx[B], dy[B], dz[B], dist2[B];
+  // inputs. Every array starts on a 64-byte boundary (each is 512 bytes long): at offset 264 (after count
+  // and slot) the vectoriser peeled 7 lanes of every batch to reach the alignment and ran them scalar,
+  // half the kernel's time
+  alignas(64) double dx[B];
+  double dy[B], dz[B], dist2[B];
   double ri[B], rj[B], mi[B], mj[B];
   double vix[B], viy[B], viz[B], wix[B], wiy[B], wiz[B];
   double vjx[B], vjy[B], vjz[B], wjx[B], wjy[B], wjz[B];
@@ -32,6 +37,9 @@ struct alignas(64) PairBatch {
   // results: force on i, torque on i, torque on j (in i's frame)
   double fx[B], fy[B], fz[B], tix[B], tiy[B], tiz[B], tjx[B], tjy[B], tjz[B];
 };
+
+static_assert(offsetof(PairBatch, dx) % 64 == 0 && sizeof(PairBatch::dx) % 64 == 0,
+              "every lane array of a PairBatch starts on a 64-byte boundary");
 
 // Evaluates lanes [0, b.count) of b. Requires dist2 < (ri + rj)² > 0 in every lane (touching pairs).
 void pair_contact_batch(const LinearParams& p, const ContactModel& model, double dt, PairBatch& b);
