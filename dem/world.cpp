@@ -661,7 +661,7 @@ void stage_neighbours(StepContext& c) {
 // The bodies of a batch's lanes (filled by the scan), for the second pass that loads their state.
 struct BatchBodies {
   Index i[PairBatch::B], j[PairBatch::B];
-  std::int8_t image[PairBatch::B];
+  int image[PairBatch::B];  // (not a byte: a byte store may alias anything, and the scan reloads its arrays)
 };
 
 // Writes a batch's results to the pair slots it was filled from, and the loads on body j to its column
@@ -754,35 +754,47 @@ void stage_contact_forces(StepContext& c) {
   const Vec3* v = c.P.v.data();
   const Vec3* w = c.P.w.data();
   const double* radius = c.P.radius.data();
-#pragma omp parallel if (n >= kParallelMin) num_threads(c.w.threads.team())
+  // The scan keeps its arrays and the lane count in locals of the region (firstprivate): shared variables
+  // reach the region through memory, and every store to a lane made the compiler reload them (perf: the
+  // loop carried the lane count through a store and a load, and reloaded five pointers per pair).
+#pragma omp parallel if (n >= kParallelMin) num_threads(c.w.threads.team()) \
+    firstprivate(row_start, near_count, near_pair, near_work, x, v, w, radius)
   {
+    const Index* const pair_j = ps.pair_j;
+    const std::int8_t* const image = ps.image;
+    const Index* const pair_col = ps.pair_col;
+    const std::uint8_t* const active = ps.active;
+    const NeighbourData::ColumnLoad* const col_load = ps.col_load;
     PairBatch b;
     BatchBodies bodies;
+    int count = 0;
     const auto flush = [&] {
+      b.count = count;
       load_batch_state(c, ps, bodies, b);
       pair_contact_batch(bb, model, dt, b);
       store_batch(c, ps, bodies, b);
-      b.count = 0;
+      count = 0;
     };
     const auto [first, last] = balanced_range(near_work, n, omp_get_thread_num(), omp_get_num_threads());
     for (Index i = first; i < last; ++i) {
       const Vec3 xi = x[i];
       const double ri = radius[i];
-      for (Index m = row_start[i]; m < row_start[i] + near_count[i]; ++m) {
+      const Index m_end = row_start[i] + near_count[i];
+      for (Index m = row_start[i]; m < m_end; ++m) {
         const Index p = near_pair[m];
-        const Index j = ps.pair_j[p];
-        const int s = ps.image[p];
+        const Index j = pair_j[p];
+        const int s = image[p];
         // the lane's later loads and stores, requested now: j's velocity and spin (load_batch_state) and
         // the pair's column slot (store_batch) are far from i's in memory
         __builtin_prefetch(&v[j]);
         __builtin_prefetch(&w[j]);
-        __builtin_prefetch(&ps.col_load[ps.pair_col[p]], 1);
+        __builtin_prefetch(&col_load[pair_col[p]], 1);
         const Vec3 d = xi - pair_partner(c, x, j, s);
         const double rj = radius[j];
         const double rs = ri + rj;
         const double dist2 = d.squaredNorm();
         const bool touching = !(dist2 >= rs * rs);
-        const int k = b.count;
+        const int k = count;
         b.slot[k] = p;
         b.dx[k] = d.x();
         b.dy[k] = d.y();
@@ -791,13 +803,13 @@ void stage_contact_forces(StepContext& c) {
         b.rj[k] = rj;
         bodies.i[k] = i;
         bodies.j[k] = j;
-        bodies.image[k] = static_cast<std::int8_t>(s);
-        b.count = k + static_cast<int>(touching);
-        if (!touching & (ps.active[p] != 0)) open_pair(ps, p);  // the contact has just opened
-        if (b.count == PairBatch::B) flush();
+        bodies.image[k] = s;
+        count = k + static_cast<int>(touching);
+        if (!touching & (active[p] != 0)) open_pair(ps, p);  // the contact has just opened
+        if (count == PairBatch::B) flush();
       }
     }
-    if (b.count > 0) flush();
+    if (count > 0) flush();
   }
 }
 
