@@ -900,63 +900,94 @@ void stage_walls(StepContext& c) {
 // Per particle (parallel): the sum of its own pair and wall slots in a fixed order, gravity, local
 // damping, and the leapfrog update. Returns true if a particle's state is no longer finite.
 bool stage_gather_integrate(StepContext& c) {
-  Particles& P = c.P;
-  const NeighbourData& nb = c.nb;
   const Index n = c.n;
   const double dt = c.dt;
   const double alpha = c.model.local_damping;
   const Vec3 g = c.w.gravity;
   const bool move = !c.w.fixed_particles;
+  // raw views, private to each thread (firstprivate): through the vectors every store to a particle made
+  // the compiler reload their data pointers
+  const Index* row_start = c.nb.row_start.data();
+  const Index* near_count = c.nb.near_count.data();
+  const Index* near_pair = c.nb.near_pair.data();
+  const Vec3* pair_force = c.nb.pair_force.data();
+  const Vec3* pair_torque_i = c.nb.pair_torque_i.data();
+  const Index* col_start = c.nb.col_start.data();
+  const Index* near_col_count = c.nb.near_col_count.data();
+  const Index* near_col = c.nb.near_col.data();
+  const NeighbourData::ColumnLoad* col_load = c.nb.col_load.data();
+  const Index* wall_start = c.nb.wall_start.data();
+  const std::int8_t* wall_image = c.nb.wall_image.data();
+  const Vec3* wall_force = c.nb.wall_force.data();
+  const Vec3* wall_torque = c.nb.wall_torque.data();
+  const double* mass = c.P.mass.data();
+  const double* inv_mass = c.P.inv_mass.data();
+  const double* inv_inertia = c.P.inv_inertia.data();
+  Vec3* x = c.P.x.data();
+  Vec3* v = c.P.v.data();
+  Vec3* w = c.P.w.data();
+  Vec3* f = c.P.f.data();
+  Vec3* t = c.P.t.data();
+  const ImageRotations& R = c.R;
   bool bad = false;
-#pragma omp parallel for schedule(static) reduction(||                            \
-                                                    : bad) if (n >= kParallelMin) \
-    num_threads(c.w.threads.team())
+#pragma omp parallel for schedule(static) reduction(||                                                       \
+                                                    : bad) if (n >= kParallelMin)                            \
+    num_threads(c.w.threads.team())                                                                          \
+        firstprivate(row_start, near_count, near_pair, pair_force, pair_torque_i, col_start, near_col_count, \
+                     near_col, col_load, wall_start, wall_image, wall_force, wall_torque, mass, inv_mass,    \
+                     inv_inertia, x, v, w, f, t)
   for (Index i = 0; i < n; ++i) {
-    Vec3 F = P.mass[i] * g;
+    Vec3 F = mass[i] * g;
     Vec3 T = Vec3::Zero();
     // the row's near pairs only (build_near_list): the others carry no load, and adding an exact zero
     // changes no sum (but the sign of a zero, which a gravity without a -0 component never makes)
-    for (Index m = nb.row_start[i]; m < nb.row_start[i] + nb.near_count[i]; ++m) {
-      const Index p = nb.near_pair[m];
-      F += nb.pair_force[p];
-      T += nb.pair_torque_i[p];
+    const Index m_end = row_start[i] + near_count[i];
+    for (Index m = row_start[i]; m < m_end; ++m) {
+      const Index p = near_pair[m];
+      F += pair_force[p];
+      T += pair_torque_i[p];
     }
-    for (Index m = nb.col_start[i]; m < nb.col_start[i] + nb.near_col_count[i]; ++m) {  // in i's frame
-      const NeighbourData::ColumnLoad& l = nb.col_load[nb.near_col[m]];
+    const Index k_end = col_start[i] + near_col_count[i];
+    for (Index k = col_start[i]; k < k_end; ++k) {  // in i's frame
+      const NeighbourData::ColumnLoad& l = col_load[near_col[k]];
       F -= l.force_i;
       T += l.torque;
     }
-    for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
-      if (const int s = nb.wall_image[q]; s != 0) {
-        F += rot(c.R, -s) * nb.wall_force[q];
-        T += rot(c.R, -s) * nb.wall_torque[q];
+    for (Index q = wall_start[i]; q < wall_start[i + 1]; ++q) {
+      if (const int s = wall_image[q]; s != 0) {
+        F += rot(R, -s) * wall_force[q];
+        T += rot(R, -s) * wall_torque[q];
       } else {
-        F += nb.wall_force[q];
-        T += nb.wall_torque[q];
+        F += wall_force[q];
+        T += wall_torque[q];
       }
     }
-    P.f[i] = F;
-    P.t[i] = T;
+    f[i] = F;
+    t[i] = T;
     if (alpha > 0.0) {
       // Local damping F_d = -alpha |F| sign(v) per component. v is taken at time t, estimated as
       // v(t - dt/2) + F dt / 2m (as YADE's NewtonIntegrator): with the lagged half-step velocity
       // alone, a particle whose velocity flips sign within a step is pushed along its new velocity,
       // and a resting bed never settles.
-      const Vec3 vt = P.v[i] + (0.5 * dt * P.inv_mass[i]) * F;
-      const Vec3 wt = P.w[i] + (0.5 * dt * P.inv_inertia[i]) * T;
+      const Vec3 vt = v[i] + (0.5 * dt * inv_mass[i]) * F;
+      const Vec3 wt = w[i] + (0.5 * dt * inv_inertia[i]) * T;
       for (int a = 0; a < 3; ++a) {
         const double fv = F[a] * vt[a], tw = T[a] * wt[a];
         F[a] *= 1.0 - alpha * (fv > 0.0 ? 1.0 : (fv < 0.0 ? -1.0 : 0.0));
         T[a] *= 1.0 - alpha * (tw > 0.0 ? 1.0 : (tw < 0.0 ? -1.0 : 0.0));
       }
     }
+    Vec3 xi = x[i], vi = v[i], wi = w[i];
     if (move) {
-      P.v[i] += (dt * P.inv_mass[i]) * F;
-      P.w[i] += (dt * P.inv_inertia[i]) * T;
-      P.x[i] += dt * P.v[i];
+      vi += (dt * inv_mass[i]) * F;
+      wi += (dt * inv_inertia[i]) * T;
+      xi += dt * vi;
+      x[i] = xi;
+      v[i] = vi;
+      w[i] = wi;
     }
     // finite without a branch per component: a - a is 0 for a finite a, NaN for an infinity or a NaN
-    const Vec3 z = (P.x[i] - P.x[i]) + (P.v[i] - P.v[i]) + (P.w[i] - P.w[i]);
+    const Vec3 z = (xi - xi) + (vi - vi) + (wi - wi);
     bad |= !(z.x() + z.y() + z.z() == 0.0);
   }
   return bad;
