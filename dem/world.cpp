@@ -832,9 +832,11 @@ void stage_walls(StepContext& c) {
     part.assign(static_cast<std::size_t>(nblk) * nw, {});
   auto& axis_point = nb.wall_axis_point;
   axis_point.resize(nw);
-  for (std::size_t k = 0; k < nw; ++k) axis_point[k] = wall_axis_point(walls[k]);
-    // dynamic over the blocks: their work is uneven (most candidates are near the platens); a block's
-    // partial loads are its own whichever thread sums them
+  for (std::size_t k = 0; k < nw; ++k) {
+    axis_point[k] = wall_axis_point(walls[k]);
+  }
+  // dynamic over the blocks: their work is uneven (most candidates are near the platens); a block's
+  // partial loads are its own whichever thread sums them
 #pragma omp parallel for schedule(dynamic, 1) if (n >= kParallelMin) num_threads(c.w.threads.team())
   for (Index blk = 0; blk < nblk; ++blk) {
     NeighbourData::WallLoad* L = &part[static_cast<std::size_t>(blk) * nw];
