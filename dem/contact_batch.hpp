@@ -44,4 +44,27 @@ static_assert(offsetof(PairBatch, dx) % 64 == 0 && sizeof(PairBatch::dx) % 64 ==
 // Evaluates lanes [0, b.count) of b. Requires dist2 < (ri + rj)² > 0 in every lane (touching pairs).
 void pair_contact_batch(const LinearParams& p, const ContactModel& model, double dt, PairBatch& b);
 
+// The inputs of one batch of touching ball-wall contacts (the ContactGeom of contact_law.hpp per lane:
+// n from the wall to the ball, overlap, relative velocity of the contact points and spin, R̄ = R_ball,
+// m_c = m_ball), the history in and out, and contact_force()'s results: the total force, its shear part
+// and the rolling moment on the ball. Filled lane by lane by the walls stage.
+struct alignas(64) WallBatch {
+  static constexpr int B = kContactBatch;
+  // inputs (every array on a 64-byte boundary, as in PairBatch)
+  alignas(64) double nx[B];
+  double ny[B], nz[B], delta[B];
+  double vrx[B], vry[B], vrz[B], wrx[B], wry[B], wrz[B], r_eff[B], m_eff[B];
+  // history: in, and out after the call
+  double fsx[B], fsy[B], fsz[B], mrx[B], mry[B], mrz[B];
+  // results
+  double fx[B], fy[B], fz[B], shx[B], shy[B], shz[B], mx[B], my[B], mz[B];
+  int count = 0;
+};
+
+static_assert(offsetof(WallBatch, nx) % 64 == 0 && sizeof(WallBatch::nx) % 64 == 0,
+              "every lane array of a WallBatch starts on a 64-byte boundary");
+
+// Evaluates lanes [0, b.count) of b with contact_force()'s bits. Requires delta > 0 in every lane.
+void wall_contact_batch(const LinearParams& p, const ContactModel& model, double dt, WallBatch& b);
+
 }  // namespace dem

@@ -813,6 +813,13 @@ void stage_contact_forces(StepContext& c) {
   }
 }
 
+// What the walls stage keeps of a batch's lanes besides the law's inputs.
+struct WallLanes {
+  Index slot[WallBatch::B], wall[WallBatch::B];
+  double r[WallBatch::B];
+  Vec3 x[WallBatch::B], point[WallBatch::B];  // the ball's centre (or its image's) and the contact point
+};
+
 // Ball-wall contact law and the loads on the walls, parallel over fixed blocks of particles: each particle
 // writes its own candidate slots, each block its own partial force, torque and contact count per wall;
 // then the blocks are summed in order, so the wall loads do not depend on the thread count.
@@ -837,52 +844,93 @@ void stage_walls(StepContext& c) {
   }
   // dynamic over the blocks: their work is uneven (most candidates are near the platens); a block's
   // partial loads are its own whichever thread sums them
-#pragma omp parallel for schedule(dynamic, 1) if (n >= kParallelMin) num_threads(c.w.threads.team())
-  for (Index blk = 0; blk < nblk; ++blk) {
-    NeighbourData::WallLoad* L = &part[static_cast<std::size_t>(blk) * nw];
-    for (std::size_t k = 0; k < nw; ++k) L[k] = NeighbourData::WallLoad{};
-    const Index end = std::min<Index>(n, (blk + 1) * kWallBlock);
-    for (Index i = blk * kWallBlock; i < end; ++i) {
-      const double ri = P.radius[i];
-      for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
-        const Index id = nb.wall_id[q];
-        const Wall& wall = walls[id];
-        const int s = nb.wall_image[q];
-        // the ball, or its periodic image that touches the wall: results in the image's frame
-        const Vec3 xi = s == 0 ? P.x[i] : c.w.periodic.rotate_point(rot(c.R, s), P.x[i]);
-        const Vec3 vi = s == 0 ? P.v[i] : Vec3(rot(c.R, s) * P.v[i]);
-        const Vec3 wi = s == 0 ? P.w[i] : Vec3(rot(c.R, s) * P.w[i]);
-        const auto wc = wall_contact(wall, xi, ri);
-        if (!wc || !(wc->delta > 0.0)) {
-          if (nb.wall_active[q]) {
-            nb.wall_active[q] = 0;
-            nb.wall_hist[q] = ContactHistory{};
-            nb.wall_force[q].setZero();
-            nb.wall_torque[q].setZero();
-          }
-          continue;
+#pragma omp parallel if (n >= kParallelMin) num_threads(c.w.threads.team())
+  {
+    // the touching candidates go through the law in batches (contact_batch.hpp, contact_force()'s bits);
+    // a batch is flushed in candidate order and before its block ends, so each wall's partial load of a
+    // block sums its contacts in the order of their slots, as the scalar loop did
+    WallBatch b;
+    WallLanes lanes;
+#pragma omp for schedule(dynamic, 1) nowait
+    for (Index blk = 0; blk < nblk; ++blk) {
+      NeighbourData::WallLoad* L = &part[static_cast<std::size_t>(blk) * nw];
+      for (std::size_t k = 0; k < nw; ++k) L[k] = NeighbourData::WallLoad{};
+      const auto flush = [&] {
+        wall_contact_batch(bw, model, dt, b);
+        for (int k = 0; k < b.count; ++k) {
+          const Index q = lanes.slot[k], id = lanes.wall[k];
+          const Vec3 nk(b.nx[k], b.ny[k], b.nz[k]), force(b.fx[k], b.fy[k], b.fz[k]);
+          const Vec3 shear(b.shx[k], b.shy[k], b.shz[k]), moment(b.mx[k], b.my[k], b.mz[k]);
+          nb.wall_hist[q] =
+              ContactHistory{Vec3(b.fsx[k], b.fsy[k], b.fsz[k]), Vec3(b.mrx[k], b.mry[k], b.mrz[k])};
+          const Vec3 torque = -lanes.r[k] * nk.cross(shear) + moment;
+          nb.wall_active[q] = 1;
+          nb.wall_force[q] = force;
+          nb.wall_point[q] = lanes.point[k];
+          nb.wall_torque[q] = torque;
+          // the wall's load: the reaction of the ball's force (applied at x_i - R n, the ball's lever arm)
+          // and of its rolling moment; `torque` is the ball's torque about its centre, so this is exactly
+          // minus the ball's angular-momentum change about the axis point
+          NeighbourData::WallLoad& l = L[id];
+          l.force -= force;
+          l.torque -= (lanes.x[k] - axis_point[id]).cross(force) + torque;
+          ++l.contacts;
         }
-        ContactGeom cg;
-        cg.n = wc->n;
-        cg.delta = wc->delta;
-        cg.v_rel = (vi - ri * wi.cross(wc->n)) - wall_velocity_at(wall, wc->point);
-        cg.w_rel = wi - wall.motion.omega * wall.motion.axis;
-        cg.r_eff = ri;
-        cg.m_eff = P.mass[i];
-        const ContactOut out = contact_force(bw, model, cg, dt, nb.wall_hist[q]);
-        const Vec3 torque = -ri * wc->n.cross(out.shear) + out.moment;
-        nb.wall_active[q] = 1;
-        nb.wall_force[q] = out.force;
-        nb.wall_point[q] = wc->point;
-        nb.wall_torque[q] = torque;
-        // the wall's load: the reaction of the ball's force (applied at x_i - R n, the ball's lever arm)
-        // and of its rolling moment; `torque` is the ball's torque about its centre, so this is exactly
-        // minus the ball's angular-momentum change about the axis point
-        NeighbourData::WallLoad& l = L[id];
-        l.force -= out.force;
-        l.torque -= (xi - axis_point[id]).cross(out.force) + torque;
-        ++l.contacts;
+        b.count = 0;
+      };
+      const Index end = std::min<Index>(n, (blk + 1) * kWallBlock);
+      for (Index i = blk * kWallBlock; i < end; ++i) {
+        const double ri = P.radius[i];
+        for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
+          const Index id = nb.wall_id[q];
+          const Wall& wall = walls[id];
+          const int s = nb.wall_image[q];
+          // the ball, or its periodic image that touches the wall: results in the image's frame
+          const Vec3 xi = s == 0 ? P.x[i] : c.w.periodic.rotate_point(rot(c.R, s), P.x[i]);
+          const Vec3 vi = s == 0 ? P.v[i] : Vec3(rot(c.R, s) * P.v[i]);
+          const Vec3 wi = s == 0 ? P.w[i] : Vec3(rot(c.R, s) * P.w[i]);
+          const auto wc = wall_contact(wall, xi, ri);
+          if (!wc || !(wc->delta > 0.0)) {
+            if (nb.wall_active[q]) {
+              nb.wall_active[q] = 0;
+              nb.wall_hist[q] = ContactHistory{};
+              nb.wall_force[q].setZero();
+              nb.wall_torque[q].setZero();
+            }
+            continue;
+          }
+          const int k = b.count;
+          const Vec3 v_rel = (vi - ri * wi.cross(wc->n)) - wall_velocity_at(wall, wc->point);
+          const Vec3 w_rel = wi - wall.motion.omega * wall.motion.axis;
+          const ContactHistory& h = nb.wall_hist[q];
+          b.nx[k] = wc->n.x();
+          b.ny[k] = wc->n.y();
+          b.nz[k] = wc->n.z();
+          b.delta[k] = wc->delta;
+          b.vrx[k] = v_rel.x();
+          b.vry[k] = v_rel.y();
+          b.vrz[k] = v_rel.z();
+          b.wrx[k] = w_rel.x();
+          b.wry[k] = w_rel.y();
+          b.wrz[k] = w_rel.z();
+          b.r_eff[k] = ri;
+          b.m_eff[k] = P.mass[i];
+          b.fsx[k] = h.fs.x();
+          b.fsy[k] = h.fs.y();
+          b.fsz[k] = h.fs.z();
+          b.mrx[k] = h.mr.x();
+          b.mry[k] = h.mr.y();
+          b.mrz[k] = h.mr.z();
+          lanes.slot[k] = q;
+          lanes.wall[k] = id;
+          lanes.r[k] = ri;
+          lanes.x[k] = xi;
+          lanes.point[k] = wc->point;
+          b.count = k + 1;
+          if (b.count == WallBatch::B) flush();
+        }
       }
+      if (b.count > 0) flush();
     }
   }
   for (std::size_t k = 0; k < nw; ++k) {

@@ -157,3 +157,89 @@ TEST_CASE("batched ball-ball kernel: bitwise the scalar contact law, every mode,
   CHECK(slipping < lanes_checked * 9 / 10);
   CHECK(rolling_capped > 20);
 }
+
+// The ball-wall batch (wall_contact_batch): the walls stage's contact law on ContactGeom lanes, against
+// contact_force() itself; the same modes, cap cases and batch lengths, with a parameter set that exercises
+// every term and Table 1's ball-wall set (frictionless, undamped: mu = mu_r = beta = 0).
+TEST_CASE("batched ball-wall kernel: bitwise contact_force, every mode, random contacts") {
+  dem::LinearParams full;
+  full.kn = 6.42e5;
+  full.ks = 4.23e5;
+  full.mu = 0.5;
+  full.mu_r = 0.3;
+  full.beta_n = 0.7;
+  full.beta_s = 0.4;
+  const dem::LinearParams table1{6.42e5, 4.23e5, 0.0, 0.0, 0.0, 0.0};
+  const double dt = 1.22e-6;
+  std::mt19937_64 rng(20261224);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  int lanes_checked = 0, slipping = 0, rolling_capped = 0;
+  for (const dem::LinearParams& p : {full, table1})
+    for (const auto& [mode_name, mode] : dem::kDashpotModeNames)
+      for (const auto rolling :
+           {dem::RollingModel::rrlinear, dem::RollingModel::constant_torque, dem::RollingModel::none})
+        for (const int count : {dem::kContactBatch, 37, 1}) {
+          CAPTURE(p.mu, mode_name, static_cast<int>(rolling), count);
+          dem::ContactModel model;
+          model.ball_wall = p;
+          model.dashpot_mode = mode;
+          model.rolling = rolling;
+          dem::WallBatch b;
+          b.count = count;
+          std::vector<dem::ContactGeom> geom(count);
+          std::vector<dem::ContactHistory> hist(count);
+          for (int k = 0; k < count; ++k) {
+            dem::ContactGeom& g = geom[k];
+            const double r = 1.0e-3 + 1.0e-3 * u01(rng);
+            g.n = random_unit(rng);
+            g.delta = 0.01 * r * u01(rng) + 1e-9;
+            g.v_rel = 0.2 * random_unit(rng) * u01(rng);
+            g.w_rel = (k % 7 == 3) ? Vec3::Zero() : Vec3(200.0 * random_unit(rng) * u01(rng));
+            g.r_eff = r;
+            g.m_eff = 2600.0 * 4.0 / 3.0 * dem::kPi * r * r * r;
+            const double fs_cap = full.mu * p.kn * g.delta, mr_cap = full.mu_r * r * p.kn * g.delta;
+            const Vec3 tilt = (g.n + 0.05 * random_unit(rng)).normalized();
+            Vec3 t = random_unit(rng);
+            t = (t - t.dot(tilt) * tilt).normalized();
+            dem::ContactHistory& h = hist[k];
+            if (k % 11 == 5) {
+              h = dem::ContactHistory{};
+            } else if (k % 13 == 6) {
+              h.fs = 0.5 * fs_cap * g.n;
+              h.mr = 0.5 * mr_cap * g.n;
+            } else {
+              h.fs = 1.5 * fs_cap * u01(rng) * t;
+              h.mr = 1.5 * mr_cap * u01(rng) * tilt.cross(t);
+            }
+            b.nx[k] = g.n.x(), b.ny[k] = g.n.y(), b.nz[k] = g.n.z();
+            b.delta[k] = g.delta;
+            b.vrx[k] = g.v_rel.x(), b.vry[k] = g.v_rel.y(), b.vrz[k] = g.v_rel.z();
+            b.wrx[k] = g.w_rel.x(), b.wry[k] = g.w_rel.y(), b.wrz[k] = g.w_rel.z();
+            b.r_eff[k] = g.r_eff;
+            b.m_eff[k] = g.m_eff;
+            b.fsx[k] = h.fs.x(), b.fsy[k] = h.fs.y(), b.fsz[k] = h.fs.z();
+            b.mrx[k] = h.mr.x(), b.mry[k] = h.mr.y(), b.mrz[k] = h.mr.z();
+          }
+          dem::wall_contact_batch(p, model, dt, b);
+          for (int k = 0; k < count; ++k) {
+            CAPTURE(k);
+            dem::ContactHistory h = hist[k];
+            const dem::ContactOut e = dem::contact_force(p, model, geom[k], dt, h);
+            REQUIRE(same_bits(Vec3(b.fx[k], b.fy[k], b.fz[k]), e.force));
+            REQUIRE(same_bits(Vec3(b.shx[k], b.shy[k], b.shz[k]), e.shear));
+            REQUIRE(same_bits(Vec3(b.mx[k], b.my[k], b.mz[k]), e.moment));
+            REQUIRE(same_bits(Vec3(b.fsx[k], b.fsy[k], b.fsz[k]), h.fs));
+            REQUIRE(same_bits(Vec3(b.mrx[k], b.mry[k], b.mrz[k]), h.mr));
+            ++lanes_checked;
+            if (e.slipping) ++slipping;
+            if (p.mu_r > 0.0 && rolling == dem::RollingModel::rrlinear &&
+                h.mr.norm() >= 0.999999 * p.mu_r * geom[k].r_eff * p.kn * geom[k].delta)
+              ++rolling_capped;
+          }
+        }
+  CHECK(lanes_checked == 2 * 4 * 3 * (dem::kContactBatch + 37 + 1));
+  // with friction, both sides of both caps (frictionless lanes always slide: |Fs| is capped at 0)
+  CHECK(slipping > lanes_checked / 2 + lanes_checked / 20);
+  CHECK(slipping < lanes_checked * 95 / 100);
+  CHECK(rolling_capped > 20);
+}
