@@ -1,12 +1,13 @@
 // The simulated world and its time step. A step is a fixed sequence of named, timed stages:
 //   neighbours      rebuild the Verlet lists if any particle (or wall) moved more than the skin allows,
 //                   and the near list of the pairs close to touching (near_skin) when it is out of date
-//   contact_forces  ball-ball contact law, parallel over pairs, each pair writes its own slot; the touching
-//                   pairs go through the law in batches, vectorised (contact_batch.hpp), bitwise the
-//                   scalar contact_force()
+//   contact_forces  ball-ball contact law, parallel over rows (contiguous ranges of equal near-pair work),
+//                   each pair writes its own slot; the touching pairs go through the law in batches,
+//                   vectorised (contact_batch.hpp), bitwise the scalar contact_force()
 //   walls           ball-wall contact law and the loads on the walls, parallel over fixed blocks of
-//                   particles (each writes its own candidate slots and partial loads), then the blocks'
-//                   loads on each wall summed serially in a fixed order
+//                   particles taken dynamically (each writes its own candidate slots and partial loads; the
+//                   touching candidates through the batched law, in slot order), then the blocks' loads
+//                   on each wall summed serially in a fixed order
 //   gather_integrate per particle (parallel): the sum of its own pair and wall slots in a fixed order,
 //                   gravity, local damping, and the leapfrog update
 //   move_walls      advance wall poses
