@@ -59,6 +59,25 @@ Vec3 random_unit(std::mt19937_64& rng) {
   return u / u.norm();
 }
 
+// Lane k's history on a contact of normal n: up to 1.5x its caps (some slide), in the old tangent plane
+// (tilted), none, or exactly along the normal (its projection vanishes).
+dem::ContactHistory random_history(std::mt19937_64& rng, int k, const Vec3& n, double fs_cap, double mr_cap) {
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const Vec3 tilt = (n + 0.05 * random_unit(rng)).normalized();
+  Vec3 t = random_unit(rng);
+  t = (t - t.dot(tilt) * tilt).normalized();
+  dem::ContactHistory h;
+  if (k % 11 == 5) return h;
+  if (k % 13 == 6) {
+    h.fs = 0.5 * fs_cap * n;
+    h.mr = 0.5 * mr_cap * n;
+    return h;
+  }
+  h.fs = 1.5 * fs_cap * u01(rng) * t;
+  h.mr = 1.5 * mr_cap * u01(rng) * tilt.cross(t);
+  return h;
+}
+
 }  // namespace
 
 TEST_CASE("batched ball-ball kernel: bitwise the scalar contact law, every mode, random contacts") {
@@ -102,22 +121,9 @@ TEST_CASE("batched ball-ball kernel: bitwise the scalar contact law, every mode,
           j.v = 0.2 * random_unit(rng) * u01(rng);
           i.w = 200.0 * random_unit(rng) * u01(rng);
           j.w = (k % 7 == 3) ? i.w : Vec3(200.0 * random_unit(rng) * u01(rng));  // no relative spin
-          // histories up to 1.5x their caps (some slide), in the old tangent plane (tilted), none, or
-          // exactly along the normal (its projection vanishes)
           const double fs_cap = p.mu * p.kn * delta, mr_cap = p.mu_r * (i.r * j.r / rs) * p.kn * delta;
-          const Vec3 tilt = (n + 0.05 * random_unit(rng)).normalized();
-          Vec3 t = random_unit(rng);
-          t = (t - t.dot(tilt) * tilt).normalized();
           dem::ContactHistory& h = hist[k];
-          if (k % 11 == 5) {
-            h = dem::ContactHistory{};
-          } else if (k % 13 == 6) {
-            h.fs = 0.5 * fs_cap * n;
-            h.mr = 0.5 * mr_cap * n;
-          } else {
-            h.fs = 1.5 * fs_cap * u01(rng) * t;
-            h.mr = 1.5 * mr_cap * u01(rng) * tilt.cross(t);
-          }
+          h = random_history(rng, k, n, fs_cap, mr_cap);
           const Vec3 d = i.x - j.x;
           b.dx[k] = d.x();
           b.dy[k] = d.y();
@@ -162,13 +168,7 @@ TEST_CASE("batched ball-ball kernel: bitwise the scalar contact law, every mode,
 // contact_force() itself; the same modes, cap cases and batch lengths, with a parameter set that exercises
 // every term and Table 1's ball-wall set (frictionless, undamped: mu = mu_r = beta = 0).
 TEST_CASE("batched ball-wall kernel: bitwise contact_force, every mode, random contacts") {
-  dem::LinearParams full;
-  full.kn = 6.42e5;
-  full.ks = 4.23e5;
-  full.mu = 0.5;
-  full.mu_r = 0.3;
-  full.beta_n = 0.7;
-  full.beta_s = 0.4;
+  const dem::LinearParams full{6.42e5, 4.23e5, 0.5, 0.3, 0.7, 0.4};
   const dem::LinearParams table1{6.42e5, 4.23e5, 0.0, 0.0, 0.0, 0.0};
   const double dt = 1.22e-6;
   std::mt19937_64 rng(20261224);
@@ -198,19 +198,8 @@ TEST_CASE("batched ball-wall kernel: bitwise contact_force, every mode, random c
             g.r_eff = r;
             g.m_eff = 2600.0 * 4.0 / 3.0 * dem::kPi * r * r * r;
             const double fs_cap = full.mu * p.kn * g.delta, mr_cap = full.mu_r * r * p.kn * g.delta;
-            const Vec3 tilt = (g.n + 0.05 * random_unit(rng)).normalized();
-            Vec3 t = random_unit(rng);
-            t = (t - t.dot(tilt) * tilt).normalized();
             dem::ContactHistory& h = hist[k];
-            if (k % 11 == 5) {
-              h = dem::ContactHistory{};
-            } else if (k % 13 == 6) {
-              h.fs = 0.5 * fs_cap * g.n;
-              h.mr = 0.5 * mr_cap * g.n;
-            } else {
-              h.fs = 1.5 * fs_cap * u01(rng) * t;
-              h.mr = 1.5 * mr_cap * u01(rng) * tilt.cross(t);
-            }
+            h = random_history(rng, k, g.n, fs_cap, mr_cap);
             b.nx[k] = g.n.x(), b.ny[k] = g.n.y(), b.nz[k] = g.n.z();
             b.delta[k] = g.delta;
             b.vrx[k] = g.v_rel.x(), b.vry[k] = g.v_rel.y(), b.vrz[k] = g.v_rel.z();
