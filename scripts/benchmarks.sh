@@ -5,22 +5,24 @@
 #   1. build/bin/study bench --compare-with 2 --repeats R   (1 and 2 threads alternately, fastest of R)
 #   2. build/bin/study bench --threads 1 --repeats R        (the per-stage split on 1 thread)
 #   3. bash tests/peers/liggghts/run.sh                     (LIGGGHTS 3.8 on 1 and 2 MPI ranks)
-#   4. beside one CPU-bound competitor of equal priority (sha256sum /dev/zero, one core): the project on
+#   4. the preparation of the specimen from scratch on 2 threads, timed (a fresh cache; skip: --no-prep)
+#   5. beside one CPU-bound competitor of equal priority (sha256sum /dev/zero, one core): the project on
 #      2 threads (adaptive thread count, the default), on 2 threads with --fixed-threads, and on 1 thread
 # Run it on an idle machine (the load average before and after goes into the report).
-#   bash scripts/benchmarks.sh [--repeats R] [--steps K] [--case CASE.toml] [--out-dir reports]
+#   bash scripts/benchmarks.sh [--repeats R] [--steps K] [--case CASE.toml] [--out-dir reports] [--no-prep]
 # (--case: another case for both codes, e.g. sweeps/smoke.toml to try the script; --steps K: K steps in
 # each code, else each code's steps of gamma 0.02)
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$root"
-repeats=3 steps_args=() case_args=() out_dir=reports
+repeats=3 steps_args=() case_args=() out_dir=reports prep=1
 while [ $# -gt 0 ]; do
   case "$1" in
     --repeats) repeats="$2"; shift 2 ;;
     --steps) steps_args=(--steps "$2"); shift 2 ;;
     --out-dir) out_dir="$2"; shift 2 ;;
     --case) case_args=("$2"); shift 2 ;;
+    --no-prep) prep=0; shift ;;
     *) echo "benchmarks.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -39,7 +41,19 @@ one=$("$study" bench "${case_args[@]}" --threads 1 --repeats "$repeats" "${steps
 lig=$(bash tests/peers/liggghts/run.sh "${case_args[@]}" "${steps_args[@]}" | grep '^liggghts_')
 lig_version=$(dpkg-query -W -f='${Version}' liggghts 2> /dev/null || echo "?")
 
-# 4. a busy machine: one other CPU-bound process at the same priority for the three runs
+# 4. the preparation from scratch on 2 threads (deposit, equilibration, servo, equilibration at sigma_n),
+#    in a fresh cache, with one shear step; its wall time and the phases' own summary lines
+prep_s="" prep_lines=""
+if [ "$prep" = 1 ]; then
+  prep_dir=$(mktemp -d)
+  t0=$(date +%s.%N)
+  "$study" bench "${case_args[@]}" --out "$prep_dir" --threads 2 --steps 1 > "$prep_dir/log.txt" 2>&1
+  prep_s=$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.0f", b - a }')
+  prep_lines=$(grep -E '^(cloud|deposit: [0-9.]+ s simulated|top platen on the surface|equilibrated|specimen ready)' "$prep_dir/log.txt" || true)
+  rm -rf "$prep_dir"
+fi
+
+# 5. a busy machine: one other CPU-bound process at the same priority for the three runs
 sha256sum /dev/zero > /dev/null &
 competitor=$!
 trap 'kill $competitor 2> /dev/null || true' EXIT
@@ -114,6 +128,16 @@ md="$out_dir/benchmarks.md"
   echo "rate_sweep: the 8 cases of sweeps/rate_sweep.toml sheared to γ = $gmax one after another at this specimen's"
   echo "h0 (preparation excluded)."
   echo
+  if [ -n "$prep_s" ]; then
+    echo "Preparation of the specimen from scratch on 2 threads (\`study bench --threads 2 --steps 1\` in a fresh"
+    echo "cache: the cloud, deposit, equilibration, servo to σ_n and equilibration at σ_n, as \`study run\` prepares"
+    echo "it): **$prep_s s** wall (issue 9's target for the paper specimen: 180 s). Its summary lines:"
+    echo
+    echo '```'
+    echo "$prep_lines"
+    echo '```'
+    echo
+  fi
   echo "Busy machine: the same runs beside one CPU-bound process of equal priority (\`sha256sum /dev/zero\`,"
   echo "one core). The adaptive thread count (dem/thread_governor.hpp) is the default; the target is that"
   echo "2 threads are never slower than 1 thread would be alone ($p1 µs above)."
