@@ -38,15 +38,14 @@ struct LaneOut {
   double fn, shx, shy, shz, mx, my, mz;
 };
 
-// The contact law on one lane from the contact geometry on, contact_force() operation for operation: unit
-// normal n (j to i), overlap, relative velocity of the contact points vr and relative spin wr, R̄ and m_c;
-// the history (fs, mr) is updated in place.
-template <bool NoTension, bool SlipMode, bool ShearDashpot, RollingModel Rolling>
-[[gnu::always_inline]] inline LaneOut law_lane(const LinearParams& p, double dt, double nx, double ny,
-                                               double nz, double delta, double vrx, double vry, double vrz,
-                                               double wrx, double wry, double wrz, double r_eff, double m_eff,
-                                               double& fsx, double& fsy, double& fsz, double& mrx,
-                                               double& mry, double& mrz) {
+// The contact law on lane k of a batch from the contact geometry on, contact_force() operation for
+// operation: unit normal n (j to i), overlap, relative velocity of the contact points vr and relative spin
+// wr, R̄ and m_c; the lane's history (b.fsx.. b.mrz, the same members in both batches) is updated in place.
+template <bool NoTension, bool SlipMode, bool ShearDashpot, RollingModel Rolling, class Batch>
+[[gnu::always_inline]] inline LaneOut law_lane(const LinearParams& p, double dt, Batch& b, int k, double nx,
+                                               double ny, double nz, double delta, double vrx, double vry,
+                                               double vrz, double wrx, double wry, double wrz, double r_eff,
+                                               double m_eff) {
   constexpr bool no_tension = NoTension, slip_mode = SlipMode, shear_dashpot = ShearDashpot;
   constexpr bool rr = Rolling == RollingModel::rrlinear;
   constexpr bool constant_torque = Rolling == RollingModel::constant_torque;
@@ -64,6 +63,7 @@ template <bool NoTension, bool SlipMode, bool ShearDashpot, RollingModel Rolling
   out.fn = fn;
 
   // shear: the stored spring force rotated into the tangent plane (magnitude kept), incremented, capped
+  double fsx = b.fsx[k], fsy = b.fsy[k], fsz = b.fsz[k];
   rotate_lane(fsx, fsy, fsz, nx, ny, nz);
   fsx = fsx - ks_dt * vsx;
   fsy = fsy - ks_dt * vsy;
@@ -76,6 +76,9 @@ template <bool NoTension, bool SlipMode, bool ShearDashpot, RollingModel Rolling
   fsx = slipping ? cx : fsx;
   fsy = slipping ? cy : fsy;
   fsz = slipping ? cz : fsz;
+  b.fsx[k] = fsx;
+  b.fsy[k] = fsy;
+  b.fsz[k] = fsz;
   const bool damp_shear = shear_dashpot & !(slip_mode & slipping);
   const double c_s = cs * std::sqrt(m_eff * ks);
   const double dsx = fsx - c_s * vsx, dsy = fsy - c_s * vsy, dsz = fsz - c_s * vsz;
@@ -88,6 +91,7 @@ template <bool NoTension, bool SlipMode, bool ShearDashpot, RollingModel Rolling
   const double wbx = wrx - wn_ * nx, wby = wry - wn_ * ny, wbz = wrz - wn_ * nz;
   const double m_max = mu_r * r_eff * fn_lin;
   // rrlinear: incremental spring k_r = k_s R̄², capped
+  const double mrx = b.mrx[k], mry = b.mry[k], mrz = b.mrz[k];
   double ix = mrx, iy = mry, iz = mrz;
   rotate_lane(ix, iy, iz, nx, ny, nz);
   const double kr_dt = ks * r_eff * r_eff * dt;
@@ -99,9 +103,9 @@ template <bool NoTension, bool SlipMode, bool ShearDashpot, RollingModel Rolling
   ux = over ? vx : ux;
   uy = over ? vy : uy;
   uz = over ? vz : uz;
-  mrx = rr ? ux : mrx;
-  mry = rr ? uy : mry;
-  mrz = rr ? uz : mrz;
+  b.mrx[k] = rr ? ux : mrx;
+  b.mry[k] = rr ? uy : mry;
+  b.mrz[k] = rr ? uz : mrz;
   // constant torque: -mu_r R̄ F_n along the bending spin
   const double wbn = std::sqrt(dot3(wbx, wby, wbz, wbx, wby, wbz));
   const double ct = -m_max / wbn;
@@ -137,16 +141,8 @@ template <bool NoTension, bool SlipMode, bool ShearDashpot, RollingModel Rolling
     const double r_eff = ri * rj / rs;
     const double m_eff = b.mi[k] * b.mj[k] / (b.mi[k] + b.mj[k]);
 
-    double fsx = b.fsx[k], fsy = b.fsy[k], fsz = b.fsz[k];
-    double mrx = b.mrx[k], mry = b.mry[k], mrz = b.mrz[k];
     const LaneOut o = law_lane<NoTension, SlipMode, ShearDashpot, Rolling>(
-        p, dt, nx, ny, nz, delta, vrx, vry, vrz, wrx, wry, wrz, r_eff, m_eff, fsx, fsy, fsz, mrx, mry, mrz);
-    b.fsx[k] = fsx;
-    b.fsy[k] = fsy;
-    b.fsz[k] = fsz;
-    b.mrx[k] = mrx;
-    b.mry[k] = mry;
-    b.mrz[k] = mrz;
+        p, dt, b, k, nx, ny, nz, delta, vrx, vry, vrz, wrx, wry, wrz, r_eff, m_eff);
 
     // force on i; torque on i and j: -R n x shear -/+ the rolling moment
     b.fx[k] = o.fn * nx + o.shx;
@@ -169,17 +165,9 @@ template <bool NoTension, bool SlipMode, bool ShearDashpot, RollingModel Rolling
 #pragma omp simd
   for (int k = 0; k < count; ++k) {
     const double nx = b.nx[k], ny = b.ny[k], nz = b.nz[k];
-    double fsx = b.fsx[k], fsy = b.fsy[k], fsz = b.fsz[k];
-    double mrx = b.mrx[k], mry = b.mry[k], mrz = b.mrz[k];
     const LaneOut o = law_lane<NoTension, SlipMode, ShearDashpot, Rolling>(
-        p, dt, nx, ny, nz, b.delta[k], b.vrx[k], b.vry[k], b.vrz[k], b.wrx[k], b.wry[k], b.wrz[k], b.r_eff[k],
-        b.m_eff[k], fsx, fsy, fsz, mrx, mry, mrz);
-    b.fsx[k] = fsx;
-    b.fsy[k] = fsy;
-    b.fsz[k] = fsz;
-    b.mrx[k] = mrx;
-    b.mry[k] = mry;
-    b.mrz[k] = mrz;
+        p, dt, b, k, nx, ny, nz, b.delta[k], b.vrx[k], b.vry[k], b.vrz[k], b.wrx[k], b.wry[k], b.wrz[k],
+        b.r_eff[k], b.m_eff[k]);
     // contact_force(): force = fn n + shear (Eigen: fn * n, then + shear, per component)
     b.fx[k] = o.fn * nx + o.shx;
     b.fy[k] = o.fn * ny + o.shy;

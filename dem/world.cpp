@@ -34,7 +34,7 @@ std::pair<Index, Index> balanced_range(const Index* work, Index n, int t, int th
                                                [](Index a, double x) { return static_cast<double>(a) < x; }) -
                               work);
   };
-  return {std::min(bound(t), n), std::min(bound(t + 1), n)};
+  return {bound(t), bound(t + 1)};
 }
 
 struct Timer {
@@ -1014,20 +1014,20 @@ bool stage_gather_integrate(StepContext& c) {
     }
     f[i] = F;
     t[i] = T;
+    Vec3 xi = x[i], vi = v[i], wi = w[i];
     if (alpha > 0.0) {
       // Local damping F_d = -alpha |F| sign(v) per component. v is taken at time t, estimated as
       // v(t - dt/2) + F dt / 2m (as YADE's NewtonIntegrator): with the lagged half-step velocity
       // alone, a particle whose velocity flips sign within a step is pushed along its new velocity,
       // and a resting bed never settles.
-      const Vec3 vt = v[i] + (0.5 * dt * inv_mass[i]) * F;
-      const Vec3 wt = w[i] + (0.5 * dt * inv_inertia[i]) * T;
+      const Vec3 vt = vi + (0.5 * dt * inv_mass[i]) * F;
+      const Vec3 wt = wi + (0.5 * dt * inv_inertia[i]) * T;
       for (int a = 0; a < 3; ++a) {
         const double fv = F[a] * vt[a], tw = T[a] * wt[a];
         F[a] *= 1.0 - alpha * (fv > 0.0 ? 1.0 : (fv < 0.0 ? -1.0 : 0.0));
         T[a] *= 1.0 - alpha * (tw > 0.0 ? 1.0 : (tw < 0.0 ? -1.0 : 0.0));
       }
     }
-    Vec3 xi = x[i], vi = v[i], wi = w[i];
     if (move) {
       vi += (dt * inv_mass[i]) * F;
       wi += (dt * inv_inertia[i]) * T;
