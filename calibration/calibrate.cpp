@@ -297,6 +297,18 @@ CalibrationResult run_calibration(Evaluator& ev) {
       r.warnings.push_back("the simulation at the truth failed (" + e.failure + ")");
     }
   }
+  // the check: the best point once more under the check settings (e.g. the full ring after a search in a
+  // sector), on the best point's own packings, so that only the settings differ
+  if (!s.check_set.empty()) {
+    const Evaluation e = ev.evaluate({r.best}, Purpose::check)[0];
+    r.check_index = e.index;
+    if (e.ok) {
+      r.J_check = e.J;
+      r.y_check = e.y;
+    } else {
+      r.warnings.push_back("the check simulation at the best point failed (" + e.failure + ")");
+    }
+  }
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.simulations = ev.simulations();
   return r;
@@ -316,16 +328,16 @@ void write_result_tables(const Evaluator& ev, const CalibrationResult& r, const 
   }
   common::write_file_atomic(dir + "/parameters.csv", p);
   // simulated_at_truth: a synthetic recovery's evaluation at the truth (the column only when it was made)
-  const bool at_truth = !r.y_truth.empty();
+  const bool at_truth = !r.y_truth.empty(), checked = !r.y_check.empty();
   std::string f =
       std::string("line,case,metric,target,sigma,simulated,residual,normalised_residual,noise_sd") +
-      (at_truth ? ",simulated_at_truth" : "") + "\n";
+      (at_truth ? ",simulated_at_truth" : "") + (checked ? ",simulated_check" : "") + "\n";
   for (std::size_t i = 0; i < T.size(); ++i) {
     const double y = r.y_best.size() > i ? r.y_best[i] : std::nan("");
     const double sd = r.noise.sd.size() > i ? r.noise.sd[i] : std::nan("");
     f += std::to_string(T[i].line) + "," + T[i].c.label() + "," + T[i].metric + "," + g(T[i].value) + "," +
          g(T[i].sigma) + "," + g(y) + "," + g(y - T[i].value) + "," + g((y - T[i].value) / T[i].sigma) + "," +
-         g(sd) + (at_truth ? "," + g(r.y_truth[i]) : "") + "\n";
+         g(sd) + (at_truth ? "," + g(r.y_truth[i]) : "") + (checked ? "," + g(r.y_check[i]) : "") + "\n";
   }
   common::write_file_atomic(dir + "/fit.csv", f);
   if (r.jacobian.size() > 0) {
@@ -437,6 +449,8 @@ void write_result_tables(const Evaluator& ev, const CalibrationResult& r, const 
   res += "start_cases," + join(r.start_cases) + "\nbest_cases," + join(r.best_cases) + "\n";
   if (r.truth_index > 0)
     res += "J_truth," + g(r.J_truth) + "\ntruth_eval," + std::to_string(r.truth_index) + "\n";
+  if (r.check_index > 0)
+    res += "J_check," + g(r.J_check) + "\ncheck_eval," + std::to_string(r.check_index) + "\n";
   common::write_file_atomic(dir + "/result.csv", res);
   std::string w;
   for (const auto& x : r.warnings) w += x + "\n";

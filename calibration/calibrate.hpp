@@ -31,6 +31,11 @@ struct CalibrationResult {
   double J_truth = std::numeric_limits<double>::quiet_NaN();
   int truth_index = 0;
   std::vector<double> y_truth;  // per target
+  // the check (Settings::check_set): the best point simulated again under those settings, on its own
+  // packings (J NaN and y empty when not asked for or failed)
+  double J_check = std::numeric_limits<double>::quiet_NaN();
+  int check_index = 0;
+  std::vector<double> y_check;  // per target
   Noise noise;                  // per target, over the replicate packings
   Eigen::MatrixXd jacobian;     // targets x parameters, physical units
   std::vector<double> fd_step;  // per parameter

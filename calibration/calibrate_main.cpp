@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
 
   calib::Settings s;
   std::string targets, base, config;
-  std::vector<std::string> frees, sets;
+  std::vector<std::string> frees, sets, check_sets;
   std::string algorithm, sensitivity;
   int max_evals = 0, starts = 0, replicates = 0, trajectories = 0, restarts = -1, initial_points = 0,
       batch = 0;
@@ -64,6 +64,10 @@ int main(int argc, char** argv) {
       "--free", frees,
       "free parameter key=lo:hi[:start] (repeatable; default mu=0.2:1.0 and mu_r=0:0.7 ball-ball)");
   app.add_option("--set", sets, "override a config key in every case (repeatable)");
+  app.add_option("--check-set", check_sets,
+                 "simulate the best point again with this override on top, on its own packings, and report "
+                 "it beside the fit (repeatable; e.g. --check-set cell.sector_deg=360 after a search in a "
+                 "sector)");
   app.add_option("--algorithm", algorithm,
                  "bobyqa (default), neldermead, cobyla, direct_l, crs2, or surrogate (Gaussian-process "
                  "surrogate with expected-improvement infill and a posterior)");
@@ -184,6 +188,7 @@ int main(int argc, char** argv) {
       for (const auto& f : frees) s.free.push_back(calib::parse_free(f));
     }
     for (auto& o : dem::ringshear::parse_overrides(sets)) s.set.push_back(o);
+    for (auto& o : dem::ringshear::parse_overrides(check_sets, "--check-set")) s.check_set.push_back(o);
     if (!algorithm.empty()) s.optimizer.algorithm = algorithm;
     // every value given is range-checked by its option (an invalid one is an error, never a default)
     if (app.count("--max-evals")) s.optimizer.max_evaluations = max_evals;
@@ -300,6 +305,7 @@ int main(int argc, char** argv) {
           "\nmorris_trajectories," + std::to_string(fs.morris_trajectories) + "\nmorris_levels," +
           std::to_string(fs.morris_levels) + "\npacking," + calib::to_string(fs.packing) + "\n";
       for (const auto& o : fs.set) meta += "set," + csv_cell(o.key + "=" + o.value) + "\n";
+      for (const auto& o : fs.check_set) meta += "check," + csv_cell(o.key + "=" + o.value) + "\n";
       for (const auto& n : ev.notes()) meta += "note," + csv_cell(n) + "\n";
       if (!selection_note.empty()) meta += "note," + csv_cell(selection_note) + "\n";
       common::write_file_atomic(fs.out_dir + "/calibration.csv", meta);

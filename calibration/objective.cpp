@@ -114,6 +114,14 @@ Evaluator::Evaluator(Settings s, TargetSet targets, study::RunOptions run, bool 
                              ")");
       }
     }
+    if (!s_.check_set.empty()) {
+      try {
+        (void)case_config(c, start, 0, true);
+      } catch (const InputError& e) {
+        throw InputError(e.file, e.line, e.key,
+                         e.reason + " (case " + cases_[c].label() + " with the check settings)");
+      }
+    }
     if (s_.packing == Packing::own) continue;
     for (std::size_t k = 0; k < s_.free.size(); ++k) {
       std::vector<double> q = start;
@@ -158,7 +166,8 @@ std::vector<double> Evaluator::base_values() const {
   return v;
 }
 
-rs::Overrides Evaluator::case_overrides(std::size_t c, const std::vector<double>& p, int seed_offset) const {
+rs::Overrides Evaluator::case_overrides(std::size_t c, const std::vector<double>& p, int seed_offset,
+                                        bool check) const {
   const TargetCase& tc = cases_[c];
   const rs::RingShearConfig& ref = reference_[c];
   rs::Overrides o = s_.set;
@@ -185,12 +194,13 @@ rs::Overrides Evaluator::case_overrides(std::size_t c, const std::vector<double>
           "common deposit for " + f.key);
   }
   if (seed_offset != 0) add("case.seed", std::to_string(ref.seed + seed_offset), "replicate packing");
+  if (check) o.insert(o.end(), s_.check_set.begin(), s_.check_set.end());
   return o;
 }
 
-rs::RingShearConfig Evaluator::case_config(std::size_t c, const std::vector<double>& p,
-                                           int seed_offset) const {
-  rs::RingShearConfig cfg = rs::read_config(s_.base_file, case_overrides(c, p, seed_offset));
+rs::RingShearConfig Evaluator::case_config(std::size_t c, const std::vector<double>& p, int seed_offset,
+                                           bool check) const {
+  rs::RingShearConfig cfg = rs::read_config(s_.base_file, case_overrides(c, p, seed_offset, check));
   cfg.name = kPlanName;
   return cfg;
 }
@@ -237,7 +247,7 @@ std::vector<Evaluation> Evaluator::run_batch(const std::vector<std::pair<std::ve
       for (std::size_t c = 0; c < cases_.size(); ++c) {
         const bool first = all.size() < cases_.size();
         study::Case sc;
-        sc.overrides = case_overrides(c, p, offset);
+        sc.overrides = case_overrides(c, p, offset, purpose == Purpose::check);
         sc.config = rs::read_config(s_.base_file, sc.overrides);
         sc.config.name = kPlanName;
         sc.config_hash = rs::config_hash(sc.config);

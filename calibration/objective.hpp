@@ -53,9 +53,10 @@ class Evaluator {
   // seed_offset * packings + j for j < packings.
   std::vector<int> packing_offsets(int seed_offset) const;
 
-  // The resolved config of target case c at parameters p and packing seed_offset.
-  dem::ringshear::RingShearConfig case_config(std::size_t c, const std::vector<double>& p,
-                                              int seed_offset) const;
+  // The resolved config of target case c at parameters p and packing seed_offset (check: with
+  // Settings::check_set on top, as the check evaluation runs it).
+  dem::ringshear::RingShearConfig case_config(std::size_t c, const std::vector<double>& p, int seed_offset,
+                                              bool check = false) const;
 
   // Evaluates a batch (all its cases run together). Appends to history() and rewrites evaluations.csv.
   std::vector<Evaluation> evaluate(const std::vector<std::vector<double>>& ps, Purpose purpose,
@@ -76,8 +77,9 @@ class Evaluator {
   bool write_files = true;                      // false on MPI ranks other than 0
 
  private:
-  dem::ringshear::Overrides case_overrides(std::size_t c, const std::vector<double>& p,
-                                           int seed_offset) const;
+  // check: Settings::check_set on top (Purpose::check)
+  dem::ringshear::Overrides case_overrides(std::size_t c, const std::vector<double>& p, int seed_offset,
+                                           bool check = false) const;
   std::vector<Evaluation> run_batch(const std::vector<std::pair<std::vector<double>, int>>& points,
                                     Purpose purpose);
   void write_csv() const;

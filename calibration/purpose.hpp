@@ -11,10 +11,11 @@ namespace calib {
 
 // Why an evaluation was asked for (evaluations.csv's purpose column and the report's counts, in this
 // order): the optimiser's start and steps, the surrogate's design, infill and confirmation, the replicate
-// packings for the noise, the central differences, the Morris screening, and a synthetic recovery's
-// evaluation at the known answer.
-enum class Purpose { start, optimise, design, infill, confirm, noise, jacobian, morris, truth };
-inline constexpr std::array<std::pair<std::string_view, Purpose>, 9> kPurposeNames{{
+// packings for the noise, the central differences, the Morris screening, a synthetic recovery's
+// evaluation at the known answer, and the best point simulated again under the check settings
+// (Settings::check_set, e.g. the full ring after a search in a sector).
+enum class Purpose { start, optimise, design, infill, confirm, noise, jacobian, morris, truth, check };
+inline constexpr std::array<std::pair<std::string_view, Purpose>, 10> kPurposeNames{{
     {"start", Purpose::start},
     {"optimise", Purpose::optimise},
     {"design", Purpose::design},
@@ -24,6 +25,7 @@ inline constexpr std::array<std::pair<std::string_view, Purpose>, 9> kPurposeNam
     {"jacobian", Purpose::jacobian},
     {"morris", Purpose::morris},
     {"truth", Purpose::truth},
+    {"check", Purpose::check},
 }};
 inline std::string to_string(Purpose p) {
   return std::string(common::name_of(kPurposeNames, p));

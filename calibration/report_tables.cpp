@@ -170,7 +170,18 @@ std::string section_fit(const CalibData& d) {
        "residual = simulated − target, and residual/σ (its square summed over the targets is J). The "
        "replicate noise is the standard deviation of the metric over the replicate packings at the best "
        "point (— when the sensitivities were not computed).\n\n";
-  const bool at_truth = d.fit.has("simulated_at_truth");
+  const bool at_truth = d.fit.has("simulated_at_truth"), checked = d.fit.has("simulated_check");
+  if (checked) {
+    std::string settings;
+    for (const auto& x : d.all("check")) settings += (settings.empty() ? "" : ", ") + code(x);
+    o += fmt::format(
+        "**Check:** the best point simulated once more with {} on top of the search's settings, on the "
+        "same packings (evaluation {}): J = {} there against {} in the search; the last columns give its "
+        "metrics and residuals. A check J far above the search's says the search's geometry or settings "
+        "bias the metrics the targets were made in.\n\n",
+        settings.empty() ? "the check settings" : settings, d.result.get("check_eval", "?"),
+        num(d.result.number("J_check")), num(d.result.number("J_best")));
+  }
   std::vector<std::string> head{"line",
                                 "case",
                                 "metric",
@@ -180,6 +191,7 @@ std::string section_fit(const CalibData& d) {
                                 "residual/σ",
                                 "replicate noise sd"};
   if (at_truth) head.insert(head.end(), {"simulated at truth", "residual/σ at truth"});
+  if (checked) head.insert(head.end(), {"check", "residual/σ in the check"});
   o += md_header(head);
   double chi2 = 0;
   bool all = true;
@@ -205,6 +217,11 @@ std::string section_fit(const CalibData& d) {
       const double yt = d.fit.number(r, "simulated_at_truth");
       row.push_back(num(yt));
       row.push_back(num((yt - t) / s, 3));
+    }
+    if (checked) {
+      const double yc = d.fit.number(r, "simulated_check");
+      row.push_back(num(yc));
+      row.push_back(num((yc - t) / s, 3));
     }
     o += md_row(row);
   }

@@ -74,6 +74,32 @@ E named(const common::NameTable<E, N>& table, const char* key, const std::string
   if (const auto e = common::value_named(table, name)) return *e;
   throw InputError(origin, line, key, "'" + name + "' is not one of " + common::name_list(table));
 }
+// [calibration.<name>]: config keys and their values (numbers, strings, booleans) as overrides, in the
+// file's order; a key given twice keeps the later value (the overrides are applied in order).
+void read_overrides_table(const toml::table& root, common::TableReader& cal, const char* name,
+                          const std::string& path, dem::ringshear::Overrides& out) {
+  auto t = cal.table(name);
+  if (!t) return;
+  for (const auto& [k, node] : *root["calibration"][name].as_table()) {
+    const std::string key(k.str());
+    std::string text;
+    if (auto d = node.value<double>()) {
+      text = dem::ringshear::toml_number(*d);
+      if (node.is_integer()) text = std::to_string(*node.value<long long>());
+    } else if (auto str = node.value<std::string>()) {
+      text = "\"" + *str + "\"";
+    } else if (auto b = node.value<bool>()) {
+      text = *b ? "true" : "false";
+    } else {
+      throw InputError(path, t->line_of(key), std::string("calibration.") + name + "." + key,
+                       "expected a number, string or boolean");
+    }
+    out.push_back({key, text, path, t->line_of(key)});
+    (void)t->has(key);  // mark as read
+  }
+  t->finish();
+}
+
 }  // namespace
 
 Packing packing_named(const std::string& name, const std::string& origin, int line) {
@@ -152,26 +178,8 @@ void read_settings_file(const std::string& path, Settings& s) {
     s.cases_origin = path;
     s.cases_line = cal->line_of("cases");
   }
-  if (auto set = cal->table("set")) {
-    for (const auto& [k, node] : *root["calibration"]["set"].as_table()) {
-      const std::string key(k.str());
-      std::string text;
-      if (auto d = node.value<double>()) {
-        text = dem::ringshear::toml_number(*d);
-        if (node.is_integer()) text = std::to_string(*node.value<long long>());
-      } else if (auto str = node.value<std::string>()) {
-        text = "\"" + *str + "\"";
-      } else if (auto b = node.value<bool>()) {
-        text = *b ? "true" : "false";
-      } else {
-        throw InputError(path, set->line_of(key), "calibration.set." + key,
-                         "expected a number, string or boolean");
-      }
-      s.set.push_back({key, text, path, set->line_of(key)});
-      (void)set->has(key);  // mark as read
-    }
-    set->finish();
-  }
+  read_overrides_table(root, *cal, "set", path, s.set);
+  read_overrides_table(root, *cal, "check", path, s.check_set);
   auto frees = cal->tables("free");
   if (!frees.empty()) s.free.clear();
   for (auto& t : frees) {

@@ -16,6 +16,8 @@
 //   cases = ["HR-200-SP", "HR-200-RF"]   # fit these target cases only (default: all)
 //   [calibration.set]                     # applied to every case
 //   "loading.shear_strain_max" = 0.1
+//   [calibration.check]                   # optional: the best point simulated again with these on top
+//   "cell.sector_deg" = 360.0             #   (e.g. the full ring after a search in a sector)
 //   [[calibration.free]]
 //   key = "contact.ball_ball.mu"
 //   lo = 0.2
@@ -85,6 +87,11 @@ struct Settings {
   std::string config_file;  // the calibration TOML, if any
   std::vector<FreeParam> free;
   dem::ringshear::Overrides set;
+  // The check (optional, empty: none): after the search, the best point is simulated once more with these
+  // overrides on top of `set`, on the same packings (seed offsets) as the best point, and its J and
+  // metrics are reported beside the search's. For a search in an angular sector, the full ring
+  // (cell.sector_deg = 360) confirms the optimum in the geometry the targets were made in.
+  dem::ringshear::Overrides check_set;
   OptimizerOptions optimizer;  // in unit coordinates: every parameter scaled to [0, 1] over its bounds
   // algorithm "surrogate" (calibration/surrogate.hpp): design size (0: max(5 n, 6)), infill points per
   // round, stop when the expected improvement of J falls below ei_stop x the noise sd of J; the budget is

@@ -278,14 +278,14 @@ std::string toml_number(double v) {
   return s;
 }
 
-Overrides parse_overrides(const std::vector<std::string>& set_args) {
+Overrides parse_overrides(const std::vector<std::string>& set_args, const std::string& option) {
   Overrides o;
   for (const auto& a : set_args) {
     const auto eq = a.find('=');
     if (eq == std::string::npos || eq == 0)
-      throw InputError("command line --set", 0, a,
-                       "expected key=value, e.g. --set loading.normal_stress_kPa=500");
-    o.push_back({a.substr(0, eq), a.substr(eq + 1)});
+      throw InputError("command line " + option, 0, a,
+                       "expected key=value, e.g. " + option + " loading.normal_stress_kPa=500");
+    o.push_back({a.substr(0, eq), a.substr(eq + 1), "command line " + option});
   }
   return o;
 }

@@ -22,7 +22,7 @@ struct Override {
   int line = 0;
 };
 using Overrides = std::vector<Override>;
-Overrides parse_overrides(const std::vector<std::string>& set_args);
+Overrides parse_overrides(const std::vector<std::string>& set_args, const std::string& option = "--set");
 
 // Reads and validates a case file (with overrides applied on top). Throws common::InputError.
 RingShearConfig read_config(const std::string& path, const Overrides& overrides = {});

@@ -107,6 +107,33 @@ TEST_CASE("each target case at a parameter set", "[calibration][objective]") {
   }
 }
 
+TEST_CASE("the check: the best point's cases with the check settings on top", "[calibration][objective]") {
+  const std::string base = write_file(
+      "base_check.toml", "[cell]\nsector_deg = 60.0\n[contact.ball_ball]\nmu = 0.6\nmu_r = 0.35\n");
+  auto s = settings(base, "deposit");
+  s.check_set = rs::parse_overrides({"cell.sector_deg=360"}, "--check-set");
+  calib::Evaluator ev(s, calib::read_targets(s.targets_file), {}, false);
+  const auto search = ev.case_config(1, {0.4, 0.2}, 3);
+  const auto check = ev.case_config(1, {0.4, 0.2}, 3, true);
+  CHECK(search.cell.sector_deg == 60.0);
+  CHECK(check.cell.sector_deg == 360.0);  // the check's geometry ...
+  CHECK(check.seed == search.seed);       // ... on the same packing
+  CHECK(check.contact.ball_ball.mu == 0.4);
+  CHECK(check.contact.ball_ball.mu_r == 0.2);
+  CHECK(check.preparation.deposit_ball_ball_mu == search.preparation.deposit_ball_ball_mu);
+  CHECK(rs::config_hash(check) != rs::config_hash(search));
+  // a check setting the config rejects fails when the evaluator is built, before anything runs
+  s.check_set = rs::parse_overrides({"cell.sector_deg=400"}, "--check-set");
+  try {
+    calib::Evaluator bad(s, calib::read_targets(s.targets_file), {}, false);
+    FAIL("sector_deg = 400 accepted as a check setting");
+  } catch (const common::InputError& e) {
+    INFO(e.what());
+    CHECK(std::string(e.what()).find("--check-set") != std::string::npos);
+    CHECK(std::string(e.what()).find("with the check settings") != std::string::npos);
+  }
+}
+
 TEST_CASE("target cases the base config cannot express fail with the targets line",
           "[calibration][objective]") {
   auto expect = [](const std::string& base_body, std::vector<std::string> free, int line,

@@ -79,8 +79,19 @@ echo "4. recovered mu = $best (true 0.5), mu_r = $bestr (true 0.25), J = $J afte
 awk -v a="$best" -v t="$tol_mu" 'BEGIN { exit !(a - 0.5 <= t && 0.5 - a <= t) }' || fail "mu = $best not within $tol_mu of 0.5"
 awk -v a="$bestr" -v t="$tol_mur" 'BEGIN { exit !(a - 0.25 <= t && 0.25 - a <= t) }' || fail "mu_r = $bestr not within $tol_mur of 0.25"
 
-# 5. local sensitivity on top: optimiser evaluations all cached
-"$calibrate" "${args[@]}" --sensitivity local --replicates 2 > "$work/run3.log" 2>&1 || fail "sensitivity: $(tail -5 "$work/run3.log")"
+# 5. local sensitivity on top: optimiser evaluations all cached; and the check (--check-set): the best
+#    point simulated again with a setting that does not change the physics (checkpoints every 0.002 of
+#    gamma instead of 0.005), so its cases run anew (another config) and must give J_check = J_best bit for bit
+"$calibrate" "${args[@]}" --sensitivity local --replicates 2 --check-set output.checkpoint_strain=0.002 \
+  > "$work/run3.log" 2>&1 || fail "sensitivity: $(tail -5 "$work/run3.log")"
+jb=$(grep '^J_best,' "$work/cal/result.csv" | cut -d, -f2); jc=$(grep '^J_check,' "$work/cal/result.csv" | cut -d, -f2)
+check_sims=$(awk -F, '$2 == "check" { print $8 }' "$work/cal/evaluations.csv")
+[ -n "$jc" ] && [ "$jc" = "$jb" ] || fail "the check gave J = '$jc', the best point J = $jb (expected the same bits)"
+[ "${check_sims:-0}" -gt 0 ] || fail "the check ran no simulation ('$check_sims'): it was not simulated anew"
+grep -q '^check,output.checkpoint_strain=0.002' "$work/cal/calibration.csv" || fail "calibration.csv lacks the check setting"
+grep -q "\*\*Check:\*\* the best point simulated once more with \`output.checkpoint_strain=0.002\`" \
+  "$work/reports/calibration-targets.md" || fail "the report lacks the check"
+echo "5. check: J = $jc at the best point again with output.checkpoint_strain=0.002 ($check_sims simulations), J_best = $jb"
 # the evaluations of the optimisation before are all found in the cache (a restart from a better
 # central-difference point may add new ones after them)
 ran=$(awk -F, -v n="$evals" 'NR > 1 && NR <= n + 1 { s += $8 } END { print s + 0 }' "$work/cal/evaluations.csv")

@@ -455,6 +455,24 @@ TEST_CASE("calibration report: a recovery's truth, the criteria of issue #12, th
             "1.25. The two differ by less than twice the sd of J over the replicate packings of "
             "one point (1.41, 2 packings)"));
 
+  // the check (another geometry at the best point): its J beside the search's, its values and residuals
+  CHECK_FALSE(has(slurp(report), "**Check:**"));  // none made: no sentence
+  put(dir / "calibration.csv", slurp(dir / "calibration.csv") + "check,cell.sector_deg=360\n");
+  put(dir / "result.csv", slurp(dir / "result.csv") + "J_check,6.5\ncheck_eval,9\n");
+  put(dir / "fit.csv",
+      "line,case,metric,target,sigma,simulated,residual,normalised_residual,noise_sd,simulated_check\n"
+      "5,HR-200-RF,peak_q_kPa,50,2,51,,,0.8,45\n"
+      "6,HR-200-SP,residual_q_kPa,30,1.5,28.5,,,0.6,30.6\n");
+  calib::write_calibration_report(dir.string(), report.string(), nullptr);
+  const std::string md3 = slurp(report);
+  CHECK(has(
+      md3,
+      "**Check:** the best point simulated once more with `cell.sector_deg=360` on top of the "
+      "search's settings, on the same packings (evaluation 9): J = 6.5 there against 1.25 in the search"));
+  // (45 - 50) / 2 = -2.5 and (30.6 - 30) / 1.5 = 0.4
+  CHECK(has(md3, "| 5 | HR-200-RF | peak_q_kPa | 50 ± 2 | 51 | 1 | 0.5 | 0.8 | 45 | -2.5 |"));
+  CHECK(has(md3, "| 6 | HR-200-SP | residual_q_kPa | 30 ± 1.5 | 28.5 | -1.5 | -1 | 0.6 | 30.6 | 0.4 |"));
+
   // a surrogate's posterior: the truth inside each 95 % credible interval (mu 0.5 in [0.4, 0.7]; mu_r 0.35
   // not in [0.1, 0.3]), and the posterior sd against 10 % of the range (0.06 of 0.8 yes, 0.1 of 0.7 no)
   std::string meta = slurp(dir / "calibration.csv");

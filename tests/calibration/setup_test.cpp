@@ -89,7 +89,9 @@ TEST_CASE("a calibration TOML file", "[calibration][setup]") {
                                       "[[calibration.free]]\n"
                                       "key = \"contact.ball_ball.mu\"\n"
                                       "lo = 0.3\n"
-                                      "hi = 0.9\n");
+                                      "hi = 0.9\n"
+                                      "[calibration.check]\n"
+                                      "\"cell.sector_deg\" = 360\n");
   calib::Settings s;
   calib::read_settings_file(path, s);
   const std::string dir = fs::path(path).parent_path().string();
@@ -106,6 +108,20 @@ TEST_CASE("a calibration TOML file", "[calibration][setup]") {
   CHECK(s.free[0].line == 10);
   CHECK(s.cases == std::vector<std::string>{"HR-200-SP", "HR-200-RF"});
   CHECK(s.cases_line == 6);
+  REQUIRE(s.check_set.size() == 1);  // the check: its own overrides, not applied to the search
+  CHECK(s.check_set[0].key == "cell.sector_deg");
+  CHECK(s.check_set[0].value == "360");
+  CHECK(s.check_set[0].line == 14);
+  try {
+    calib::Settings t;
+    calib::read_settings_file(
+        write_file("badcheck.toml", "[calibration]\ntargets = \"t.csv\"\n[calibration.check]\nx = [1]\n"), t);
+    FAIL("a list as a check value accepted");
+  } catch (const InputError& e) {
+    INFO(e.what());
+    CHECK(e.line == 4);
+    CHECK(std::string(e.what()).find("calibration.check.x") != std::string::npos);
+  }
 
   const std::string typo =
       write_file("typo.toml", "[calibration]\ntargets = \"t.csv\"\nmax_evaluation = 12\n");
