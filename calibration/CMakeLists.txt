@@ -8,7 +8,7 @@ target_include_directories(calibration PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(calibration PUBLIC NLopt::nlopt Eigen3::Eigen PRIVATE ringshear_warnings)
 
 # `calibrator`: targets, settings, the DEM objective through the study runner, the procedure, the report.
-add_library(calibrator STATIC targets.cpp setup.cpp evaluations.cpp objective.cpp calibrate.cpp make_targets.cpp report.cpp
+add_library(calibrator STATIC targets.cpp setup.cpp evaluations.cpp objective.cpp calibrate.cpp make_targets.cpp report.cpp compare.cpp
                               report_figures.cpp report_tables.cpp)
 target_include_directories(calibrator PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(calibrator PUBLIC calibration study_runner study_lib ringshear

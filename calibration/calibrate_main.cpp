@@ -16,6 +16,7 @@
 #include <optional>
 
 #include "calibration/calibrate.hpp"
+#include "calibration/compare.hpp"
 #include "calibration/make_targets.hpp"
 #include "calibration/report.hpp"
 #include "dem/common/csv.hpp"
@@ -148,6 +149,14 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingDirectory);
   rep->add_option("--report-dir", s.report_dir, "where the report goes (default reports)");
+  std::vector<std::string> cmp_dirs;
+  std::string cmp_out;
+  auto* cmp = app.add_subcommand(
+      "compare", "calibrations of the same targets side by side (e.g. one per algorithm), as Markdown");
+  cmp->add_option("dirs", cmp_dirs, "calibration directories, e.g. runs/calibration-a runs/calibration-b")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  cmp->add_option("--out", cmp_out, "write the Markdown here (default: standard output)");
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -164,6 +173,21 @@ int main(int argc, char** argv) {
       common::write_file_atomic(mt_out, text);
       const auto check = calib::read_targets(mt_out);  // what we wrote must read back
       std::printf("targets: %s (%zu rows)\n", mt_out.c_str(), check.targets.size());
+      return 0;
+    }
+
+    if (*cmp) {
+      std::vector<calib::ComparisonRow> rows;
+      for (const auto& d : cmp_dirs) rows.push_back(calib::read_comparison_row(d));
+      const std::string md = calib::comparison_markdown(rows, command);
+      if (cmp_out.empty()) {
+        std::fputs(md.c_str(), stdout);
+      } else {
+        if (auto parent = std::filesystem::path(cmp_out).parent_path(); !parent.empty())
+          std::filesystem::create_directories(parent);
+        common::write_file_atomic(cmp_out, md);
+        std::printf("comparison: %s (%zu calibrations)\n", cmp_out.c_str(), rows.size());
+      }
       return 0;
     }
 
