@@ -281,34 +281,30 @@ CalibrationResult run_calibration(Evaluator& ev) {
     }
     r.morris_trajectories = mo.trajectories;
   }
+  // one more point after the search: its J and metrics, or a warning naming what failed
+  auto one_point = [&](const std::vector<double>& p, Purpose purpose, const std::string& what, double& J,
+                       int& index, std::vector<double>& y) {
+    const Evaluation e = ev.evaluate({p}, purpose)[0];
+    index = e.index;
+    if (e.ok) {
+      J = e.J;
+      y = e.y;
+    } else {
+      r.warnings.push_back("the simulation " + what + " failed (" + e.failure + ")");
+    }
+  };
   // a synthetic recovery: the objective at the known answer, on the fit's own packing, so that the report
   // can tell a search that stopped short of the objective's minimum (J lower at the truth than at the best
   // point) from an objective whose minimum is not at the truth (the targets' bias, packing noise)
   std::vector<double> truth;
   for (const auto& fp : s.free)
     if (std::isfinite(fp.truth)) truth.push_back(fp.truth);
-  if (n > 0 && truth.size() == n) {
-    const Evaluation e = ev.evaluate({truth}, Purpose::truth)[0];
-    r.truth_index = e.index;
-    if (e.ok) {
-      r.J_truth = e.J;
-      r.y_truth = e.y;
-    } else {
-      r.warnings.push_back("the simulation at the truth failed (" + e.failure + ")");
-    }
-  }
+  if (n > 0 && truth.size() == n)
+    one_point(truth, Purpose::truth, "at the truth", r.J_truth, r.truth_index, r.y_truth);
   // the check: the best point once more under the check settings (e.g. the full ring after a search in a
   // sector), on the best point's own packings, so that only the settings differ
-  if (!s.check_set.empty()) {
-    const Evaluation e = ev.evaluate({r.best}, Purpose::check)[0];
-    r.check_index = e.index;
-    if (e.ok) {
-      r.J_check = e.J;
-      r.y_check = e.y;
-    } else {
-      r.warnings.push_back("the check simulation at the best point failed (" + e.failure + ")");
-    }
-  }
+  if (!s.check_set.empty())
+    one_point(r.best, Purpose::check, "of the check at the best point", r.J_check, r.check_index, r.y_check);
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.simulations = ev.simulations();
   return r;
