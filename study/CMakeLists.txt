@@ -17,12 +17,12 @@ target_link_libraries(study_lib PUBLIC study_summary common dem ringshear fmt::f
 # Sweep plans and the case runner (threads; MPI when found at configure time).
 find_package(MPI COMPONENTS CXX)
 if(MPI_CXX_FOUND)
-  add_library(study_runner STATIC sweep.cpp runner.cpp mpi_runner.cpp housekeeping.cpp case_state.cpp)
+  add_library(study_runner STATIC sweep.cpp runner.cpp mpi_runner.cpp housekeeping.cpp case_state.cpp progress.cpp)
   target_link_libraries(study_runner PUBLIC MPI::MPI_CXX)
   target_compile_definitions(study_runner PUBLIC RINGSHEAR_HAVE_MPI=1)
 else()
   message(STATUS "MPI not found: study runs cases with threads only")
-  add_library(study_runner STATIC sweep.cpp runner.cpp mpi_stub.cpp housekeeping.cpp case_state.cpp)
+  add_library(study_runner STATIC sweep.cpp runner.cpp mpi_stub.cpp housekeeping.cpp case_state.cpp progress.cpp)
 endif()
 target_include_directories(study_runner PUBLIC ${PROJECT_SOURCE_DIR})
 target_sources(study_runner PRIVATE bench.cpp)  # study bench, study export-liggghts

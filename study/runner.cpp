@@ -23,11 +23,13 @@
 #include "dem/ringshear/case_record.hpp"
 #include "dem/ringshear/config_toml.hpp"
 #include "dem/ringshear/metrics.hpp"
+#include "dem/ringshear/plausibility.hpp"
 #include "dem/ringshear/provenance.hpp"
 #include "dem/ringshear/run_case.hpp"
 #include "dem/ringshear/specimen.hpp"
 #include "study/case_state.hpp"
 #include "study/housekeeping.hpp"
+#include "study/progress.hpp"
 #include "study/summary.hpp"
 
 namespace study {
@@ -265,23 +267,28 @@ StudyOutcome run_study(const Plan& plan, const RunOptions& opt) {
   log("running " + std::to_string(todo.size()) + " case(s): " + std::to_string(jobs) + " at a time, " +
       std::to_string(threads) + " thread(s) each");
 
-  // progress: fraction of each case done; study ETA from the work done so far
-  std::vector<double> frac(out.cases, 0.0);
+  // progress: each case's fraction done, weighted by its estimated shear work; the ETA from the rate of
+  // that work since the shear phase began (study/progress.hpp)
+  std::vector<double> weights;
+  for (const Case& c : plan.cases) {
+    const rs::WorkEstimate w = rs::estimate_work(c.config);
+    weights.push_back(w.shear_steps * w.particles);
+  }
+  StudyProgress progress(std::move(weights));
   for (int i = 0; i < out.cases; ++i)
-    if (std::find(todo.begin(), todo.end(), i) == todo.end()) frac[i] = 1.0;
-  const auto t0 = std::chrono::steady_clock::now();
-  double done_at_start = 0.0;
-  for (double f : frac) done_at_start += f;
+    if (std::find(todo.begin(), todo.end(), i) == todo.end()) progress.set(static_cast<std::size_t>(i), 1.0);
+  std::vector<double> frac(out.cases, 0.0);
+  const auto clock0 = std::chrono::steady_clock::now();
+  auto now_s = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
+  };
   auto show = [&](int i, double f) {
     std::lock_guard<std::mutex> lock(mu);
     frac[i] = f;
+    progress.set(static_cast<std::size_t>(i), f);
     if (!opt.status || opt.quiet) return;
-    double done = 0.0;
-    for (double x : frac) done += x;
-    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double rate = (done - done_at_start) / std::max(el, 1e-9);
-    std::string s =
-        "study " + plan.name + ": " + std::to_string(static_cast<int>(done * 100.0 / out.cases)) + " %";
+    std::string s = "study " + plan.name + ": " +
+                    std::to_string(static_cast<int>(progress.fraction_done() * 100.0)) + " %";
     for (int k = 0; k < out.cases; ++k)
       if (frac[k] > 0.0 && frac[k] < 1.0) {
         char b[64];
@@ -289,7 +296,7 @@ StudyOutcome run_study(const Plan& plan, const RunOptions& opt) {
                       frac[k] * 100);
         s += b;
       }
-    if (rate > 0) s += " | ETA " + fmt_time((out.cases - done) / rate);
+    if (const double eta = progress.eta_s(now_s()); eta >= 0) s += " | ETA " + fmt_time(eta);
     opt.status(s);
   };
 
@@ -362,7 +369,11 @@ StudyOutcome run_study(const Plan& plan, const RunOptions& opt) {
         }
       });
 
-  // 2. the cases
+  // 2. the cases (the ETA's clock starts here: the preparations are done)
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    progress.start(now_s());
+  }
   const auto case_error = [&](int k, const std::string& e) {
     std::lock_guard<std::mutex> lock(mu);
     out.failed += 1;
