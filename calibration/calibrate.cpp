@@ -387,11 +387,19 @@ void write_result_tables(const Evaluator& ev, const CalibrationResult& r, const 
     common::write_file_atomic(dir + "/surrogate_metrics.csv", sm);
     // what identifies what: each target's swing across each parameter's range, in its sigma_eff
     if (!r.sur.swing.empty()) {
-      std::string id = "case,metric,parameter,swing,sigma_eff,swing_over_sigma\n";
+      // the Morris columns: mu* and sigma of the GP mean's elementary effects over the whole box, per unit
+      // of the parameter's range, in the metric's units
+      std::string id =
+          "case,metric,parameter,swing,sigma_eff,swing_over_sigma,morris_mu_star,morris_sigma,morris_"
+          "trajectories\n";
       for (std::size_t i = 0; i < T.size() && i < r.sur.swing.size(); ++i)
-        for (std::size_t k = 0; k < n && k < r.sur.swing[i].size(); ++k)
+        for (std::size_t k = 0; k < n && k < r.sur.swing[i].size(); ++k) {
+          const bool mo = i < r.sur.morris.size() && k < r.sur.morris[i].mu_star.size();
           id += T[i].c.label() + "," + T[i].metric + "," + s.free[k].name() + "," + g(r.sur.swing[i][k]) +
-                "," + g(r.sur.sigma_eff[i]) + "," + g(r.sur.swing[i][k] / r.sur.sigma_eff[i]) + "\n";
+                "," + g(r.sur.sigma_eff[i]) + "," + g(r.sur.swing[i][k] / r.sur.sigma_eff[i]) + "," +
+                (mo ? g(r.sur.morris[i].mu_star[k]) : "") + "," + (mo ? g(r.sur.morris[i].sigma[k]) : "") +
+                "," + (mo ? std::to_string(r.sur.morris[i].trajectories) : "") + "\n";
+        }
       common::write_file_atomic(dir + "/surrogate_identification.csv", id);
     }
     std::string post = "name,surrogate_optimum,mean,sd,ci_lo,ci_hi,gauss_newton_std_error\n";

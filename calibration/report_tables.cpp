@@ -394,7 +394,41 @@ std::string identification(const CalibData& d) {
   o += "\nThe targets that identify each parameter (moving by at least 2 σ_eff across its range, largest "
        "first):\n\n" +
        identified + "\n";
-  return o;
+  if (!d.sur_ident.has("morris_mu_star")) return o;
+  // Morris on the surrogate: the same question averaged over the whole box
+  std::map<std::pair<std::string, std::string>, std::pair<double, double>> mo;  // (mu*, sigma) / sigma_eff
+  for (std::size_t r = 0; r < d.sur_ident.rows.size(); ++r) {
+    const double se = d.sur_ident.number(r, "sigma_eff");
+    mo[{d.sur_ident.cell(r, "case") + ":" + d.sur_ident.cell(r, "metric"),
+        d.sur_ident.cell(r, "parameter")}] = {d.sur_ident.number(r, "morris_mu_star") / se,
+                                              d.sur_ident.number(r, "morris_sigma") / se};
+  }
+  o += fmt::format(
+      "Morris screening of the surrogate's GP means over the whole box ({} trajectories of 4 levels, no "
+      "simulation: surrogate_identification.csv): μ* is the mean |elementary effect| per unit of the "
+      "parameter's range and σ the sd of the elementary effects, both in units of the target's σ_eff. μ* ≥ 2 "
+      "says the target moves by more than twice its noise across the range on average over the box, not "
+      "only through the optimum as the swing above; a σ comparable to μ* says the effect depends on where in "
+      "the box one stands (non-linearity or interaction with the other parameter).\n\n",
+      d.sur_ident.cell(0, "morris_trajectories").empty() ? "?" : d.sur_ident.cell(0, "morris_trajectories"));
+  std::vector<std::string> mh{"target"};
+  for (const auto& p : params) {
+    mh.push_back("μ*/σ_eff " + p);
+    mh.push_back("σ/σ_eff " + p);
+  }
+  o += md_header(mh);
+  for (const auto& out : outputs) {
+    std::vector<std::string> cells{out};
+    for (const auto& p : params) {
+      const auto it = mo.find({out, p});
+      const double ms = it == mo.end() ? std::nan("") : it->second.first;
+      const double sd = it == mo.end() ? std::nan("") : it->second.second;
+      cells.push_back(num(ms, 3) + (std::isfinite(ms) && ms < 2.0 ? " (below 2)" : ""));
+      cells.push_back(num(sd, 3));
+    }
+    o += md_row(cells);
+  }
+  return o + "\n";
 }
 
 std::string section_correlation(const CalibData& d) {

@@ -308,6 +308,21 @@ std::vector<std::vector<double>> response_swing(const SurrogateModel& m, const s
   return sw;
 }
 
+std::vector<MorrisResult> surrogate_morris(const SurrogateModel& m, int d, int trajectories) {
+  MorrisOptions mo;
+  mo.trajectories = trajectories;
+  mo.seed = 20261224u;  // fixed: the same surrogate gives the same screening
+  const auto design = morris_design(d, mo);
+  std::vector<MorrisResult> out;
+  for (std::size_t i = 0; i < m.gps.size(); ++i) {
+    std::vector<double> y;
+    y.reserve(design.size());
+    for (const auto& u : design) y.push_back(m.predict(i, u).mean);
+    out.push_back(morris_analyze(design, y, d, mo));
+  }
+  return out;
+}
+
 namespace {
 
 void finish_surrogate(const SurrogateModel& m, const SurrogateOptions& opt, SurrogateResult& r) {
@@ -325,6 +340,7 @@ void finish_surrogate(const SurrogateModel& m, const SurrogateOptions& opt, Surr
   }
   r.length_scales_first = m.gps.front().length_scales();
   r.swing = response_swing(m, r.u_best);
+  r.morris = surrogate_morris(m, static_cast<int>(r.u_best.size()));
   sample_posterior(m, r.u_best, opt, r);
 }
 }  // namespace

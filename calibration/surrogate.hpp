@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "calibration/gp.hpp"
+#include "calibration/morris.hpp"
 
 namespace calib {
 
@@ -77,6 +78,9 @@ struct SurrogateResult {
   // what identifies what: per metric per parameter, how far the GP mean moves when that parameter alone
   // crosses its range through u_best (response_swing), in the metric's units
   std::vector<std::vector<double>> swing;
+  // and globally: Morris screening of every metric's GP mean over the whole box (surrogate_morris), per
+  // metric, elementary effects in the metric's units per unit of each parameter's range
+  std::vector<MorrisResult> morris;
   // posterior (unit coordinates)
   std::vector<std::vector<double>> samples;  // thinned chain (at most 2000 samples)
   std::vector<double> post_mean, post_sd, ci_lo, ci_hi;
@@ -109,6 +113,13 @@ struct SurrogateModel {
 // the target pins k to about (range) x sigma / swing (for a monotone response).
 std::vector<std::vector<double>> response_swing(const SurrogateModel& m, const std::vector<double>& u,
                                                 int steps = 51);
+
+// Morris screening of every metric's GP mean over [0, 1]^d (no model evaluation: the surrogate is cheap, so
+// many trajectories): per metric, mu* and sigma of the elementary effects in the metric's units per unit of
+// the (scaled) range. Where the swing looks along one line through a point, this averages over the box.
+inline constexpr int kSurrogateMorrisTrajectories = 200;
+std::vector<MorrisResult> surrogate_morris(const SurrogateModel& m, int d,
+                                           int trajectories = kSurrogateMorrisTrajectories);
 
 // Fits one GP per metric to the rows without NaN. Throws std::runtime_error with fewer than 3 such rows.
 SurrogateModel fit_surrogate(const std::vector<std::vector<double>>& points,

@@ -496,6 +496,18 @@ TEST_CASE("calibration report: a recovery's truth, the criteria of issue #12, th
   CHECK(has(ident, "| all targets: fraction of the range left open | 9.6 % | 66.7 % |"));
   CHECK(has(ident, "- `mu`: HR-200-RF:peak_q_kPa (10), HR-200-SP:residual_q_kPa (3)"));
   CHECK(has(ident, "- `mu_r`: no target moves by 2 σ_eff across the range"));
+  CHECK_FALSE(has(ident, "Morris screening of the surrogate"));  // an older file without the columns
+  // with the Morris columns: mu* and sigma in sigma_eff (HR-200-RF peak q: 16 / 2 = 8 and 1 / 2 = 0.5 for
+  // mu, 3 / 2 = 1.5 below 2 for mu_r)
+  put(dir / "surrogate_identification.csv",
+      "case,metric,parameter,swing,sigma_eff,swing_over_sigma,morris_mu_star,morris_sigma,morris_trajectories\n"
+      "HR-200-RF,peak_q_kPa,mu,20,2,10,16,1,200\nHR-200-RF,peak_q_kPa,mu_r,3,2,1.5,3,0.4,200\n"
+      "HR-200-SP,residual_q_kPa,mu,4.5,1.5,3,4.5,0.3,200\nHR-200-SP,residual_q_kPa,mu_r,0,1.5,0,0,0,200\n");
+  calib::write_calibration_report(dir.string(), report.string(), nullptr);
+  const std::string ident2 = section(slurp(report), 5);
+  CHECK(has(ident2, "Morris screening of the surrogate's GP means over the whole box (200 trajectories"));
+  CHECK(has(ident2, "| HR-200-RF:peak_q_kPa | 8 | 0.5 | 1.5 (below 2) | 0.2 |"));
+  CHECK(has(ident2, "| HR-200-SP:residual_q_kPa | 3 | 0.2 | 0 (below 2) | 0 |"));
   CHECK(
       has(slurp(report),
           "By the surrogate's posterior instead (below): the truth inside the 95 % credible interval: **no** "

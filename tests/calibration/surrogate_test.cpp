@@ -273,6 +273,31 @@ TEST_CASE("what identifies what: the surrogate's swing of each metric across eac
   CHECK(sw[1][1] == Approx(2.0).margin(0.04));
 }
 
+TEST_CASE("Morris on the surrogate: the elementary effects of every metric's GP mean over the box",
+          "[calibration][surrogate]") {
+  // the functions of the swing test: y0 = 3 u0 has elementary effects 3 in u0 and 0 in u1 everywhere;
+  // y1 = 2 u1^2 - u0 / 2 has -1/2 in u0 everywhere, and in u1 (steps of Delta = 2/3 from u in {0, 1/3},
+  // 4 levels) 2 (2u + Delta) = 4/3 or 8/3, mean 2 and sd 2/3 over equally likely starts
+  const auto pts = calib::maximin_lhs(16, 2, 7u);
+  std::vector<std::vector<double>> rows;
+  for (const auto& u : pts) rows.push_back({3.0 * u[0], 2.0 * u[1] * u[1] - 0.5 * u[0]});
+  const std::vector<calib::SurrogateTarget> t{{1.5, 0.1, {}}, {0.5, 0.1, {}}};
+  const calib::SurrogateModel m = calib::fit_surrogate(pts, rows, t);
+  const auto mo = calib::surrogate_morris(m, 2);
+  REQUIRE(mo.size() == 2);
+  CHECK(mo[0].trajectories == calib::kSurrogateMorrisTrajectories);
+  // to the accuracy of a 16-point GP of a smooth function (as the swing test) and of 200 random starts
+  CHECK(mo[0].mu_star[0] == Approx(3.0).margin(0.06));
+  CHECK(mo[0].mu_star[1] == Approx(0.0).margin(0.06));
+  CHECK(mo[0].sigma[0] == Approx(0.0).margin(0.06));
+  CHECK(mo[1].mu_star[0] == Approx(0.5).margin(0.04));
+  CHECK(mo[1].mu[0] == Approx(-0.5).margin(0.04));
+  CHECK(mo[1].mu_star[1] == Approx(2.0).margin(0.15));
+  CHECK(mo[1].sigma[1] == Approx(2.0 / 3.0).margin(0.1));
+  // deterministic: the same surrogate, the same screening
+  CHECK(calib::surrogate_morris(m, 2)[1].mu_star[1] == mo[1].mu_star[1]);
+}
+
 TEST_CASE("a target's GP sees only the parameters its case depends on", "[calibration][surrogate]") {
   // metric 0 depends on u0 alone but carries noise that a GP over (u0, u1) may take for a trend in u1
   const auto pts = calib::maximin_lhs(12, 2, 3u);
