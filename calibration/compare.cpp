@@ -107,6 +107,31 @@ std::string comparison_markdown(const std::vector<ComparisonRow>& rows, const st
     row.push_back(!known ? "—" : pass ? "yes" : "no");
     o += md_row(row);
   }
+  // the verdict in words: which recover the truth, and what each of the others misses
+  std::string met, missed;
+  for (const auto& r : rows) {
+    std::string why;
+    bool known = !r.params.empty();
+    for (std::size_t k = 0; k < r.params.size(); ++k) {
+      const double z = (r.best[k] - r.truth[k]) / r.std_error[k], rel = r.std_error[k] / r.range[k];
+      known = known && std::isfinite(z) && std::isfinite(rel);
+      if (std::isfinite(z) && std::abs(z) > 2.0)
+        why += fmt::format("{}{} at {:+.2f} SE", why.empty() ? "" : ", ", r.params[k], z);
+      if (std::isfinite(rel) && rel > 0.10)
+        why +=
+            fmt::format("{}{}'s SE {:.1f} % of its range", why.empty() ? "" : ", ", r.params[k], 100.0 * rel);
+    }
+    if (!known) continue;
+    if (why.empty())
+      met += (met.empty() ? "" : ", ") + r.algorithm;
+    else
+      missed += fmt::format("{}{} ({})", missed.empty() ? "" : "; ", r.algorithm, why);
+  }
+  if (!met.empty() || !missed.empty())
+    o += fmt::format(
+        "\nThe truth within 2 standard errors with every standard error at most 10 % of its range: "
+        "{}. Missed: {}.\n",
+        met.empty() ? "none" : met, missed.empty() ? "none" : missed);
   o += "\nCommits of the calibrations: ";
   std::set<std::string> commits;
   for (const auto& r : rows) commits.insert(r.commit.empty() ? "unrecorded" : r.commit);
