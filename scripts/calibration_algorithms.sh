@@ -7,7 +7,8 @@
 # paper's scale one NLopt search would take ~10 hours on 2 cores (40 evaluations x 6 cases of the 120 degree
 # sector), so the comparison is made where all of them are affordable.
 #   bash scripts/calibration_algorithms.sh [--out DIR] [--jobs N]
-# About 25 minutes on 2 cores. Resumable: rerun it (every calibration is cached by its cases).
+# Measured 2026-12-24: 33 minutes with --jobs 1 beside a study on the other core (surrogate 750 s, BOBYQA
+# 307 s, Nelder-Mead 574 s, COBYLA 328 s). Resumable: rerun it (every calibration is cached by its cases).
 set -euo pipefail
 out=runs/algorithms
 jobs=()
