@@ -70,8 +70,8 @@ int main(int argc, char** argv) {
                  "it beside the fit (repeatable; e.g. --check-set cell.sector_deg=360 after a search in a "
                  "sector)");
   app.add_option("--algorithm", algorithm,
-                 "bobyqa (default), neldermead, cobyla, direct_l, crs2, or surrogate (Gaussian-process "
-                 "surrogate with expected-improvement infill and a posterior)");
+                 "surrogate (default: Gaussian-process surrogate with expected-improvement infill and a "
+                 "posterior), or NLopt's bobyqa, neldermead, cobyla, direct_l, crs2");
   app.add_option("--initial-points", initial_points, "surrogate: design size (default max(5 n, 6))")
       ->check(cli_checks::at_least(3));
   app.add_option("--batch", batch, "surrogate: infill points per round, run together (default 1)")

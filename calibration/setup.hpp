@@ -5,7 +5,7 @@
 //   [calibration]
 //   targets = "../targets/quick.csv"      # paths relative to this file
 //   base = "quick_base.toml"
-//   algorithm = "bobyqa"                  # see calib::algorithm_names(), or "surrogate"
+//   algorithm = "surrogate"               # the default; or one of calib::algorithm_names() (NLopt)
 //   initial_points = 10                   # surrogate: design size (default max(5 n, 6))
 //   batch = 2                             # surrogate: infill points per round (default 1)
 //   ei_stop = 1.0                         # surrogate: stop when EI < ei_stop x noise sd of J
@@ -92,7 +92,14 @@ struct Settings {
   // metrics are reported beside the search's. For a search in an angular sector, the full ring
   // (cell.sector_deg = 360) confirms the optimum in the geometry the targets were made in.
   dem::ringshear::Overrides check_set;
-  OptimizerOptions optimizer;  // in unit coordinates: every parameter scaled to [0, 1] over its bounds
+  // in unit coordinates: every parameter scaled to [0, 1] over its bounds. The default algorithm is the
+  // surrogate: on the same targets across packings it recovers the truth where BOBYQA, the default before,
+  // does not (reports/calibration-algorithms.md)
+  OptimizerOptions optimizer = [] {
+    OptimizerOptions o;
+    o.algorithm = "surrogate";
+    return o;
+  }();
   // algorithm "surrogate" (calibration/surrogate.hpp): design size (0: max(5 n, 6)), infill points per
   // round, stop when the expected improvement of J falls below ei_stop x the noise sd of J; the budget is
   // optimizer.max_evaluations (design + infill)

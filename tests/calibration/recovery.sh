@@ -28,6 +28,9 @@ tol_mu=0.05; tol_mur=0.05
 common=(--base "$src/tests/calibration/recovery_base.toml"
         --free contact.ball_ball.mu=0.2:1.0:0.3 --free contact.ball_ball.mu_r=0:0.7:0.05
         --packing specimen --report-dir "$work/reports" --cache "$cache" --quiet)
+# steps 1-7 exercise the NLopt path (BOBYQA: one evaluation at a time, so a kill lands between two);
+# step 8 the surrogate, the default
+nlopt=(--algorithm bobyqa)
 
 if [ "$part" != across-packings ]; then
 # 1. targets at the truth
@@ -38,7 +41,7 @@ if [ "$part" != across-packings ]; then
 [ "$(grep -c ',HR\|^200' "$work/targets.csv")" -eq 6 ] || fail "expected 6 target rows: $(cat "$work/targets.csv")"
 echo "1. targets: $(grep -c '^200' "$work/targets.csv") rows"
 
-args=(--target "$work/targets.csv" --out "$work/cal" --max-evals 30 "${common[@]}")
+args=(--target "$work/targets.csv" --out "$work/cal" --max-evals 30 "${common[@]}" "${nlopt[@]}")
 
 # 2. malformed targets: line number and reason, nothing run
 { head -5 "$work/targets.csv"; echo "200.0,52.8,RF,peak_q_kPa,abc,2,x"; } > "$work/bad.csv"
@@ -122,7 +125,7 @@ echo "6. Morris: mu*(J, mu) = $ms over $(awk -F, '$2 == "morris"' "$work/cal/eva
 # 7. MPI: the first evaluations over 3 ranks (2 workers) give the same J bit for bit
 if command -v mpirun >/dev/null && ldd "$calibrate" | grep -q libmpi; then
   OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader OMPI_MCA_plm_rsh_agent=false \
-    mpirun --oversubscribe -np 3 "$calibrate" --target "$work/targets.csv" --out "$work/mpi" "${common[@]}" \
+    mpirun --oversubscribe -np 3 "$calibrate" --target "$work/targets.csv" --out "$work/mpi" "${common[@]}" "${nlopt[@]}" \
     --max-evals 2 --sensitivity none --threads 1 > "$work/mpi.log" 2>&1 || fail "MPI calibration: $(tail -5 "$work/mpi.log")"
   diff <(head -4 "$work/cal/evaluations.csv" | cut -d, -f1-6) <(head -4 "$work/mpi/evaluations.csv" | cut -d, -f1-6) \
     || fail "MPI evaluations differ"

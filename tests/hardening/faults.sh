@@ -65,7 +65,7 @@ echo "4. unwritable cache: reported once, nothing prepared, 2 cases failed, exit
 printf 'normal_stress_kPa,shear_rate_deg_per_s,specimen,metric,value,sigma,source\n200,52.8,RF,peak_q_kPa,100,5,test\n' > "$t/targets.csv"
 "$calibrate" --target "$t/targets.csv" --base "$src/sweeps/smoke.toml" --set numerics.max_overlap_ratio=0.001 \
   --set loading.shear_strain_max=0.02 --set output.residual_strain_window=0.01 --set output.profile_strains=[0.01] --free contact.ball_ball.mu=0.3:0.9 \
-  --max-evals 2 --sensitivity none --out "$t/cal" --cache "$work/cache" --report-dir "$t/rep" --jobs 1 \
+  --algorithm bobyqa --max-evals 2 --sensitivity none --out "$t/cal" --cache "$work/cache" --report-dir "$t/rep" --jobs 1 \
   > "$t/cal.log" 2>&1; rc=$?
 [ $rc -ne 0 ] || fail "a calibration with no successful evaluation exited 0: $(tail -5 "$t/cal.log")"
 grep -q "warning: every evaluation failed" "$t/cal.log" || fail "no warning: $(tail -5 "$t/cal.log")"
