@@ -345,6 +345,25 @@ void finish_surrogate(const SurrogateModel& m, const SurrogateOptions& opt, Surr
 }
 }  // namespace
 
+std::vector<SurrogateTarget> space_mapped_targets(const std::vector<SurrogateTarget>& targets,
+                                                  const std::vector<double>& y_coarse,
+                                                  const std::vector<double>& y_fine,
+                                                  const std::vector<double>& bias_sd) {
+  if (y_coarse.size() != targets.size() || y_fine.size() != targets.size() ||
+      bias_sd.size() != targets.size())
+    throw std::invalid_argument("space_mapped_targets: one coarse value, fine value and bias sd per target");
+  std::vector<SurrogateTarget> out = targets;
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const double b = y_fine[i] - y_coarse[i];
+    if (!std::isfinite(b) || !std::isfinite(bias_sd[i]))
+      throw std::invalid_argument("space_mapped_targets: target " + std::to_string(i) +
+                                  " has no finite bias (a failed case?)");
+    out[i].value = targets[i].value - b;
+    out[i].sigma = std::sqrt(targets[i].sigma * targets[i].sigma + bias_sd[i] * bias_sd[i]);
+  }
+  return out;
+}
+
 void surrogate_refit(SurrogateResult& r, const std::vector<SurrogateTarget>& targets,
                      const SurrogateOptions& opt) {
   if (r.points.empty()) throw std::invalid_argument("surrogate_refit: no points");

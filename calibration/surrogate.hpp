@@ -140,6 +140,18 @@ SurrogateResult surrogate_calibrate(const MetricBatchFn& model, const std::vecto
 void surrogate_refit(SurrogateResult& r, const std::vector<SurrogateTarget>& targets,
                      const SurrogateOptions& opt = {});
 
+// Output space mapping (Bandler et al. 2004; Koziel, Bandler & Madsen 2006): when the searched model (the
+// "coarse" one: an angular sector, say) differs from the model the targets describe (the "fine" one: the
+// full ring) by a bias, b_i = y_fine,i - y_coarse,i measured at one point (the search's optimum, the same
+// packings in both), the coarse model's optimum against the shifted targets t_i - b_i is the fine
+// model's to first order (exactly for a bias that does not depend on the parameters). b_i carries the
+// packing noise of both measurements: its sd `bias_sd` (per target) widens sigma_i in quadrature. The
+// metrics the surrogate models do not change, so a refit (surrogate_refit) needs no new simulation.
+std::vector<SurrogateTarget> space_mapped_targets(const std::vector<SurrogateTarget>& targets,
+                                                  const std::vector<double>& y_coarse,
+                                                  const std::vector<double>& y_fine,
+                                                  const std::vector<double>& bias_sd);
+
 // Posterior sampling alone, on a fitted surrogate (used by surrogate_calibrate).
 void sample_posterior(const SurrogateModel& m, const std::vector<double>& u0, const SurrogateOptions& opt,
                       SurrogateResult& r);

@@ -149,6 +149,54 @@ TEST_CASE("surrogate calibration of a linear model: the posterior is the closed-
   CHECK(std::abs(r.post_correlation(0, 1) - rho) < 0.1);
 }
 
+TEST_CASE("space mapping: a bias between the searched model and the targets' model is measured and removed",
+          "[calibration][surrogate]") {
+  // the targets' ("fine") model y = A u + c; the searched ("coarse") one is the same plus a constant bias,
+  // as a sector that reads every metric a little high: its own optimum misses the truth, and the targets
+  // shifted by the bias measured at that optimum give the truth back without a new coarse simulation
+  Eigen::MatrixXd A(3, 2);
+  A << 1.0, 0.5, 0.2, 1.0, 0.7, -0.4;
+  const Eigen::Vector3d c(0.1, -0.2, 0.3), bias(0.05, -0.03, 0.04);
+  const Eigen::Vector2d truth(0.45, 0.6);
+  auto fine = [&](const std::vector<double>& u) {
+    const Eigen::Vector3d y = A * Eigen::Vector2d(u[0], u[1]) + c;
+    return std::vector<double>{y(0), y(1), y(2)};
+  };
+  auto coarse = [&](const std::vector<double>& u) {
+    auto y = fine(u);
+    for (int i = 0; i < 3; ++i) y[static_cast<std::size_t>(i)] += bias(i);
+    return y;
+  };
+  std::vector<calib::SurrogateTarget> t;
+  const auto yt = fine({truth(0), truth(1)});
+  for (double v : yt) t.push_back({v, 0.02, {}});
+  const calib::MetricBatchFn model = [&](const std::vector<std::vector<double>>& pts) {
+    std::vector<std::vector<double>> rows;
+    for (const auto& u : pts) rows.push_back(coarse(u));
+    return rows;
+  };
+  calib::SurrogateOptions o;
+  o.max_evaluations = 16;
+  auto r = calib::surrogate_calibrate(model, t, 2, o);
+  const double miss = std::hypot(r.u_best[0] - truth(0), r.u_best[1] - truth(1));
+  INFO("coarse optimum " << r.u_best[0] << ", " << r.u_best[1] << " (miss " << miss << ")");
+  CHECK(miss > 0.02);  // the bias moves the coarse model's optimum
+  // the bias at the coarse optimum, both models there; its sd 0.01 widens every sigma to sqrt(0.02² + 0.01²)
+  const auto mapped = calib::space_mapped_targets(t, coarse(r.u_best), fine(r.u_best), {0.01, 0.01, 0.01});
+  for (std::size_t i = 0; i < 3; ++i) {
+    CHECK(mapped[i].value == Approx(t[i].value + bias(static_cast<Eigen::Index>(i))).margin(1e-12));
+    CHECK(mapped[i].sigma == Approx(std::sqrt(0.02 * 0.02 + 0.01 * 0.01)));
+  }
+  const std::size_t points = r.points.size();
+  calib::surrogate_refit(r, mapped, o);
+  CHECK(r.points.size() == points);  // no new simulation
+  INFO("mapped optimum " << r.u_best[0] << ", " << r.u_best[1]);
+  CHECK(std::abs(r.u_best[0] - truth(0)) < 2e-3);
+  CHECK(std::abs(r.u_best[1] - truth(1)) < 2e-3);
+  CHECK_THROWS_AS(calib::space_mapped_targets(t, {1.0, std::nan(""), 1.0}, {1.0, 1.0, 1.0}, {0.1, 0.1, 0.1}),
+                  std::invalid_argument);
+}
+
 TEST_CASE("surrogate calibration recovers the parameters of a noisy nonlinear model",
           "[calibration][surrogate]") {
   // three metrics, each with N(0, 0.01²) noise on every evaluation (the packing noise of a DEM metric);
