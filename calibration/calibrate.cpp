@@ -72,11 +72,13 @@ CalibrationResult run_calibration(Evaluator& ev) {
   };
   OptimizerOptions oo = s.optimizer;
   Jacobian jac;
+  SurrogateOptions so;              // the surrogate's options and targets (sigma widened by the noise), kept
+  std::vector<SurrogateTarget> st;  // for the space mapping after the check
   if (s.optimizer.algorithm == "surrogate") {
     // the Gaussian-process surrogate (surrogate.hpp): a design and infill rounds, each batch run together;
     // its answer, the minimiser of E[J] on the surrogate, is then simulated ("confirm") and is the best point
     r.surrogate = true;
-    SurrogateOptions so = s.surrogate;
+    so = s.surrogate;
     so.max_evaluations = s.optimizer.max_evaluations;
     so.seed = s.optimizer.seed;
     bool design = true;
@@ -89,7 +91,7 @@ CalibrationResult run_calibration(Evaluator& ev) {
       r.optimiser_evaluations += static_cast<int>(us.size());
       return rows;
     };
-    std::vector<SurrogateTarget> st;
+    st.clear();
     // an SP case has mu_r = 0 whatever the free rolling parameters say: its metrics' GPs do not see them
     std::vector<int> sp_inputs;
     for (std::size_t k = 0; k < n; ++k)
@@ -305,6 +307,42 @@ CalibrationResult run_calibration(Evaluator& ev) {
   // sector), on the best point's own packings, so that only the settings differ
   if (!s.check_set.empty())
     one_point(r.best, Purpose::check, "of the check at the best point", r.J_check, r.check_index, r.y_check);
+  // space mapping (Settings::check_correct; the surrogate only): the check measured the search geometry's
+  // bias at its optimum, b = y_check - y_best (same point, same packings); the targets shifted by it and the
+  // surrogate refitted (no simulation); the mapped optimum, simulated in the check's geometry, is the answer.
+  // The bias carries the packing noise of two means: the check's taken equal to the search's replicate
+  // noise, so bias sd = sqrt(2) x noise sd, added to sigma_eff in the refit and in the standard errors
+  // (with the search's Jacobian, at its optimum).
+  if (s.check_correct && r.surrogate && !r.y_check.empty()) {
+    if (r.noise.sd.size() != m || r.y_best.size() != m) {
+      r.warnings.push_back("space mapping skipped: the replicate noise at the optimum is unknown");
+    } else {
+      r.bias.resize(m);
+      r.bias_sd.resize(m);
+      for (std::size_t i = 0; i < m; ++i) {
+        r.bias[i] = r.y_check[i] - r.y_best[i];
+        r.bias_sd[i] = std::sqrt(2.0) * r.noise.sd[i];
+      }
+      try {
+        r.mapped_targets = space_mapped_targets(st, r.y_best, r.y_check, r.bias_sd);
+        surrogate_refit(r.sur, r.mapped_targets, so);
+        r.p_mapped = to_p(r.sur.u_best);
+        one_point(r.p_mapped, Purpose::mapped, "of the check at the mapped optimum", r.J_mapped,
+                  r.mapped_index, r.y_mapped);
+        if (r.jacobian.size() > 0 && !r.y_mapped.empty()) {
+          std::vector<double> residual(m);
+          for (std::size_t i = 0; i < m; ++i) {
+            r.sigma_eff[i] = std::sqrt(r.sigma_eff[i] * r.sigma_eff[i] + r.bias_sd[i] * r.bias_sd[i]);
+            residual[i] = r.y_mapped[i] - ev.targets().targets[i].value;
+          }
+          r.uncertainty = gauss_newton_uncertainty(r.jacobian, r.sigma_eff, residual);
+        }
+      } catch (const std::exception& e) {
+        r.warnings.push_back(std::string("space mapping failed: ") + e.what());
+        r.p_mapped.clear();
+      }
+    }
+  }
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.simulations = ev.simulations();
   return r;
@@ -314,26 +352,34 @@ void write_result_tables(const Evaluator& ev, const CalibrationResult& r, const 
   const Settings& s = ev.settings();
   const auto& T = ev.targets().targets;
   const std::size_t n = s.free.size();
-  // value: the best point; truth: the known answer of a synthetic recovery (empty when not given)
-  std::string p = "key,name,value,std_error,truth,lo,hi,start\n";
+  // value: the answer (the best point, or with the space mapping the mapped optimum, the search's best then
+  // in search_value); truth: the known answer of a synthetic recovery (empty when not given)
+  const bool mapped = r.p_mapped.size() == n && n > 0;
+  std::string p =
+      std::string("key,name,value,std_error,truth,lo,hi,start") + (mapped ? ",search_value" : "") + "\n";
   for (std::size_t k = 0; k < n; ++k) {
     const double se = r.uncertainty.std_error.size() > k ? r.uncertainty.std_error[k] : std::nan("");
-    p += s.free[k].key + "," + s.free[k].name() + "," + g(r.best[k]) + "," + g(se) + "," +
-         (std::isfinite(s.free[k].truth) ? g(s.free[k].truth) : "") + "," + g(s.free[k].lo) + "," +
-         g(s.free[k].hi) + "," + g(r.start[k]) + "\n";
+    p += s.free[k].key + "," + s.free[k].name() + "," + g(mapped ? r.p_mapped[k] : r.best[k]) + "," + g(se) +
+         "," + (std::isfinite(s.free[k].truth) ? g(s.free[k].truth) : "") + "," + g(s.free[k].lo) + "," +
+         g(s.free[k].hi) + "," + g(r.start[k]) + (mapped ? "," + g(r.best[k]) : "") + "\n";
   }
   common::write_file_atomic(dir + "/parameters.csv", p);
   // simulated_at_truth: a synthetic recovery's evaluation at the truth (the column only when it was made)
   const bool at_truth = !r.y_truth.empty(), checked = !r.y_check.empty();
   std::string f =
       std::string("line,case,metric,target,sigma,simulated,residual,normalised_residual,noise_sd") +
-      (at_truth ? ",simulated_at_truth" : "") + (checked ? ",simulated_check" : "") + "\n";
+      (at_truth ? ",simulated_at_truth" : "") + (checked ? ",simulated_check" : "") +
+      (mapped ? ",bias,bias_sd,mapped_target,mapped_sigma,simulated_mapped" : "") + "\n";
   for (std::size_t i = 0; i < T.size(); ++i) {
     const double y = r.y_best.size() > i ? r.y_best[i] : std::nan("");
     const double sd = r.noise.sd.size() > i ? r.noise.sd[i] : std::nan("");
     f += std::to_string(T[i].line) + "," + T[i].c.label() + "," + T[i].metric + "," + g(T[i].value) + "," +
          g(T[i].sigma) + "," + g(y) + "," + g(y - T[i].value) + "," + g((y - T[i].value) / T[i].sigma) + "," +
-         g(sd) + (at_truth ? "," + g(r.y_truth[i]) : "") + (checked ? "," + g(r.y_check[i]) : "") + "\n";
+         g(sd) + (at_truth ? "," + g(r.y_truth[i]) : "") + (checked ? "," + g(r.y_check[i]) : "");
+    if (mapped)
+      f += "," + g(r.bias[i]) + "," + g(r.bias_sd[i]) + "," + g(r.mapped_targets[i].value) + "," +
+           g(r.mapped_targets[i].sigma) + "," + (r.y_mapped.size() > i ? g(r.y_mapped[i]) : "");
+    f += "\n";
   }
   common::write_file_atomic(dir + "/fit.csv", f);
   if (r.jacobian.size() > 0) {
@@ -455,6 +501,8 @@ void write_result_tables(const Evaluator& ev, const CalibrationResult& r, const 
     res += "J_truth," + g(r.J_truth) + "\ntruth_eval," + std::to_string(r.truth_index) + "\n";
   if (r.check_index > 0)
     res += "J_check," + g(r.J_check) + "\ncheck_eval," + std::to_string(r.check_index) + "\n";
+  if (r.mapped_index > 0)
+    res += "J_mapped," + g(r.J_mapped) + "\nmapped_eval," + std::to_string(r.mapped_index) + "\n";
   common::write_file_atomic(dir + "/result.csv", res);
   std::string w;
   for (const auto& x : r.warnings) w += x + "\n";

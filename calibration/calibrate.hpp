@@ -36,6 +36,14 @@ struct CalibrationResult {
   double J_check = std::numeric_limits<double>::quiet_NaN();
   int check_index = 0;
   std::vector<double> y_check;  // per target
+  // space mapping (Settings::check_correct): the bias b = y_check - y_best and its sd per target, the
+  // shifted targets, the mapped optimum (empty when not made) and its metrics in the check's geometry
+  std::vector<double> bias, bias_sd;
+  std::vector<SurrogateTarget> mapped_targets;
+  std::vector<double> p_mapped;
+  double J_mapped = std::numeric_limits<double>::quiet_NaN();
+  int mapped_index = 0;
+  std::vector<double> y_mapped;
   Noise noise;                  // per target, over the replicate packings
   Eigen::MatrixXd jacobian;     // targets x parameters, physical units
   std::vector<double> fd_step;  // per parameter

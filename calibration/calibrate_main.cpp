@@ -69,6 +69,12 @@ int main(int argc, char** argv) {
                  "simulate the best point again with this override on top, on its own packings, and report "
                  "it beside the fit (repeatable; e.g. --check-set cell.sector_deg=360 after a search in a "
                  "sector)");
+  bool check_correct = false;
+  app.add_flag(
+      "--check-correct", check_correct,
+      "space mapping: remove the check's bias at the best point from the targets, refit the surrogate "
+      "(no simulation) and simulate its optimum under the check settings: the answer (needs "
+      "--check-set and the surrogate)");
   app.add_option("--algorithm", algorithm,
                  "surrogate (default: Gaussian-process surrogate with expected-improvement infill and a "
                  "posterior), or NLopt's bobyqa, neldermead, cobyla, direct_l, crs2");
@@ -213,6 +219,11 @@ int main(int argc, char** argv) {
     }
     for (auto& o : dem::ringshear::parse_overrides(sets)) s.set.push_back(o);
     for (auto& o : dem::ringshear::parse_overrides(check_sets, "--check-set")) s.check_set.push_back(o);
+    if (check_correct) {
+      s.check_correct = true;
+      s.check_correct_origin = "command line --check-correct";
+      s.check_correct_line = 0;
+    }
     if (!algorithm.empty()) s.optimizer.algorithm = algorithm;
     // every value given is range-checked by its option (an invalid one is an error, never a default)
     if (app.count("--max-evals")) s.optimizer.max_evaluations = max_evals;
@@ -330,6 +341,7 @@ int main(int argc, char** argv) {
           std::to_string(fs.morris_levels) + "\npacking," + calib::to_string(fs.packing) + "\n";
       for (const auto& o : fs.set) meta += "set," + csv_cell(o.key + "=" + o.value) + "\n";
       for (const auto& o : fs.check_set) meta += "check," + csv_cell(o.key + "=" + o.value) + "\n";
+      if (fs.check_correct) meta += "check_correct,1\n";
       for (const auto& n : ev.notes()) meta += "note," + csv_cell(n) + "\n";
       if (!selection_note.empty()) meta += "note," + csv_cell(selection_note) + "\n";
       common::write_file_atomic(fs.out_dir + "/calibration.csv", meta);
@@ -353,6 +365,12 @@ int main(int argc, char** argv) {
       for (std::size_t k = 0; k < fs.free.size(); ++k) {
         std::printf(" %s = %.6g", fs.free[k].name().c_str(), r.best[k]);
         if (r.uncertainty.std_error.size() > k) std::printf(" +- %.3g", r.uncertainty.std_error[k]);
+      }
+      if (!r.p_mapped.empty()) {
+        std::printf("\nspace-mapped (eval %d, J = %.6g under the check settings):", r.mapped_index,
+                    r.J_mapped);
+        for (std::size_t k = 0; k < fs.free.size() && k < r.p_mapped.size(); ++k)
+          std::printf(" %s = %.6g", fs.free[k].name().c_str(), r.p_mapped[k]);
       }
       std::printf("\n%d simulations, %.0f s wall\n", r.simulations, r.wall_s);
       for (const auto& w : r.warnings) std::printf("warning: %s\n", w.c_str());

@@ -247,7 +247,7 @@ std::vector<Evaluation> Evaluator::run_batch(const std::vector<std::pair<std::ve
       for (std::size_t c = 0; c < cases_.size(); ++c) {
         const bool first = all.size() < cases_.size();
         study::Case sc;
-        sc.overrides = case_overrides(c, p, offset, purpose == Purpose::check);
+        sc.overrides = case_overrides(c, p, offset, purpose == Purpose::check || purpose == Purpose::mapped);
         sc.config = rs::read_config(s_.base_file, sc.overrides);
         sc.config.name = kPlanName;
         sc.config_hash = rs::config_hash(sc.config);

@@ -13,9 +13,22 @@ namespace calib {
 // order): the optimiser's start and steps, the surrogate's design, infill and confirmation, the replicate
 // packings for the noise, the central differences, the Morris screening, a synthetic recovery's
 // evaluation at the known answer, and the best point simulated again under the check settings
-// (Settings::check_set, e.g. the full ring after a search in a sector).
-enum class Purpose { start, optimise, design, infill, confirm, noise, jacobian, morris, truth, check };
-inline constexpr std::array<std::pair<std::string_view, Purpose>, 10> kPurposeNames{{
+// (Settings::check_set, e.g. the full ring after a search in a sector), and, with the space mapping
+// (Settings::check_correct), the mapped optimum simulated under those settings.
+enum class Purpose {
+  start,
+  optimise,
+  design,
+  infill,
+  confirm,
+  noise,
+  jacobian,
+  morris,
+  truth,
+  check,
+  mapped
+};
+inline constexpr std::array<std::pair<std::string_view, Purpose>, 11> kPurposeNames{{
     {"start", Purpose::start},
     {"optimise", Purpose::optimise},
     {"design", Purpose::design},
@@ -26,6 +39,7 @@ inline constexpr std::array<std::pair<std::string_view, Purpose>, 10> kPurposeNa
     {"morris", Purpose::morris},
     {"truth", Purpose::truth},
     {"check", Purpose::check},
+    {"mapped", Purpose::mapped},
 }};
 inline std::string to_string(Purpose p) {
   return std::string(common::name_of(kPurposeNames, p));

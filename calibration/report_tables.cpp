@@ -228,7 +228,34 @@ std::string section_fit(const CalibData& d) {
   o +=
       fmt::format("\nΣ (residual/σ)² = {}{}; J_best in result.csv = {}.\n\n", num(chi2),
                   all ? "" : " (targets without a simulated value left out)", num(d.result.number("J_best")));
-  return o;
+  if (!d.fit.has("simulated_mapped")) return o;
+  // the space mapping: the bias the check measured, the shifted targets, and the answer in the check geometry
+  std::string settings;
+  for (const auto& x : d.all("check")) settings += (settings.empty() ? "" : ", ") + code(x);
+  o += fmt::format(
+      "**Space mapping** (`check_correct`): the check measured the bias of the search's settings against {} "
+      "at the search's best point, b = check − search (same point, same packings); its sd is √2 × the "
+      "replicate noise (two means of as many packings, the check's noise taken as the search's). The "
+      "targets shifted by it, t − b, with σ widened by that sd, refitted the surrogate without a new "
+      "simulation; its optimum (parameters.csv `value`; the search's best is `search_value`), simulated with "
+      "{} (evaluation {}), is the answer: J = {} there against the unshifted targets. This removes a bias "
+      "that is the same near the optimum (first-order space mapping); what is left of it shows in that "
+      "J.\n\n",
+      settings.empty() ? "the check settings" : settings, settings.empty() ? "the check settings" : settings,
+      d.result.get("mapped_eval", "?"), num(d.result.number("J_mapped")));
+  o += md_header({"line", "case", "metric", "target ± σ", "bias b ± sd", "shifted target ± σ",
+                  "answer, check settings", "residual/σ there"});
+  for (std::size_t r = 0; r < d.fit.rows.size(); ++r) {
+    const double t = d.fit.number(r, "target"), s = d.fit.number(r, "sigma"),
+                 ym = d.fit.number(r, "simulated_mapped");
+    o += md_row({d.fit.cell(r, "line"), d.fit.cell(r, "case"), d.fit.cell(r, "metric"),
+                 fmt::format("{} ± {}", num(t), num(s, 3)),
+                 fmt::format("{} ± {}", num(d.fit.number(r, "bias"), 3), num(d.fit.number(r, "bias_sd"), 3)),
+                 fmt::format("{} ± {}", num(d.fit.number(r, "mapped_target")),
+                             num(d.fit.number(r, "mapped_sigma"), 3)),
+                 num(ym), num((ym - t) / s, 3)});
+  }
+  return o + "\n";
 }
 
 std::string section_reference(const Context& c) {

@@ -180,6 +180,11 @@ void read_settings_file(const std::string& path, Settings& s) {
   }
   read_overrides_table(root, *cal, "set", path, s.set);
   read_overrides_table(root, *cal, "check", path, s.check_set);
+  s.check_correct = cal->boolean("check_correct", s.check_correct);
+  if (cal->has("check_correct")) {
+    s.check_correct_origin = path;
+    s.check_correct_line = cal->line_of("check_correct");
+  }
   auto frees = cal->tables("free");
   if (!frees.empty()) s.free.clear();
   for (auto& t : frees) {
@@ -215,6 +220,14 @@ void finish_settings(Settings& s) {
                            "; rename the file or set [calibration] name in a --config file");
   }
   if (s.out_dir.empty()) s.out_dir = "runs/calibration-" + s.name;
+  if (s.check_correct && s.check_set.empty())
+    throw InputError(s.check_correct_origin, s.check_correct_line, "check_correct",
+                     "the space mapping needs the check's settings: give [calibration.check] (or --check-set "
+                     "KEY=VALUE), e.g. \"cell.sector_deg\" = 360.0");
+  if (s.check_correct && s.optimizer.algorithm != "surrogate")
+    throw InputError(s.check_correct_origin, s.check_correct_line, "check_correct",
+                     "the space mapping refits the surrogate: it needs algorithm = \"surrogate\" (not '" +
+                         s.optimizer.algorithm + "')");
   const auto keys = dem::ringshear::valid_keys();
   for (std::size_t i = 0; i < s.free.size(); ++i) {
     const FreeParam& f = s.free[i];

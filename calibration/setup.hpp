@@ -16,6 +16,7 @@
 //   cases = ["HR-200-SP", "HR-200-RF"]   # fit these target cases only (default: all)
 //   [calibration.set]                     # applied to every case
 //   "loading.shear_strain_max" = 0.1
+//   check_correct = true                  # with [calibration.check] and the surrogate: space mapping
 //   [calibration.check]                   # optional: the best point simulated again with these on top
 //   "cell.sector_deg" = 360.0             #   (e.g. the full ring after a search in a sector)
 //   [[calibration.free]]
@@ -92,6 +93,12 @@ struct Settings {
   // metrics are reported beside the search's. For a search in an angular sector, the full ring
   // (cell.sector_deg = 360) confirms the optimum in the geometry the targets were made in.
   dem::ringshear::Overrides check_set;
+  // Space mapping (needs check_set and the surrogate): the check's bias at the best point is removed from the
+  // targets, the surrogate refitted without a new simulation, and its optimum simulated under check_set is
+  // the answer (calibrate.cpp, surrogate.hpp space_mapped_targets).
+  bool check_correct = false;
+  std::string check_correct_origin = "command line --check-correct";  // where it was set (for errors)
+  int check_correct_line = 0;
   // in unit coordinates: every parameter scaled to [0, 1] over its bounds. The default algorithm is the
   // surrogate: on the same targets across packings it recovers the truth where BOBYQA, the default before,
   // does not (reports/calibration-algorithms.md)

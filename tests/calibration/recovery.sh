@@ -160,5 +160,21 @@ for spec in "mu 0.5 0.8" "mu_r 0.25 0.7"; do
   awk -v s="$se" -v r="$3" 'BEGIN { exit !(s < 0.15 * r) }' || fail "$1: standard error $se above 15 % of the range $r"
 done
 echo "   $(grep -c . "$work/calB/evaluations.csv") evaluation rows, $(grep '^simulations,' "$work/calB/result.csv" | cut -d, -f2) simulations"
+# 9. the space mapping end to end (--check-correct), on the same calibration (every search case cached) with a
+#    check that changes no physics: the bias it measures must be exactly 0 for every target, the shifted
+#    targets the targets, and the mapped optimum is simulated under the check settings
+"$calibrate" --target "$work/targets_seeds.csv" --out "$work/calB" "${common[@]}" --set case.seed=99 --packings 2 \
+  --algorithm surrogate --batch 2 --max-evals 24 --sensitivity local --replicates 3 \
+  --check-set output.checkpoint_strain=0.002 --check-correct > "$work/calB2.log" 2>&1 \
+  || fail "space mapping: $(tail -5 "$work/calB2.log")"
+head -1 "$work/calB/fit.csv" | grep -q ',bias,bias_sd,mapped_target,mapped_sigma,simulated_mapped' || fail "fit.csv lacks the mapping columns"
+nonzero=$(awk -F, 'NR == 1 { for (k = 1; k <= NF; ++k) if ($k == "bias") c = k } NR > 1 && $c != "0" { n++ } END { print n + 0 }' "$work/calB/fit.csv")
+[ "$nonzero" = "0" ] || fail "a check without physics changes measured a bias on $nonzero targets: $(cat "$work/calB/fit.csv")"
+jm=$(grep '^J_mapped,' "$work/calB/result.csv" | cut -d, -f2)
+awk -v j="$jm" 'BEGIN { exit !(j + 0 == j && j >= 0) }' || fail "no J at the mapped optimum: '$jm'"
+[ "$(awk -F, '$2 == "mapped"' "$work/calB/evaluations.csv" | wc -l)" = "1" ] || fail "expected one mapped evaluation"
+grep -q "^key,name,value,std_error,truth,lo,hi,start,search_value" "$work/calB/parameters.csv" || fail "parameters.csv lacks search_value"
+grep -q "\*\*Space mapping\*\*" "$work/reports/calibration-targets_seeds.md" || fail "the report lacks the space mapping"
+echo "9. space mapping with a no-op check: bias 0 on every target, J at the mapped optimum $jm; $(sed -n 2,3p "$work/calB/parameters.csv" | cut -d, -f2,3,9 | tr '\n' ' ')"
 fi  # across-packings
 echo "passed"

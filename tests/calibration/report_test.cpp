@@ -473,6 +473,21 @@ TEST_CASE("calibration report: a recovery's truth, the criteria of issue #12, th
   // (45 - 50) / 2 = -2.5 and (30.6 - 30) / 1.5 = 0.4
   CHECK(has(md3, "| 5 | HR-200-RF | peak_q_kPa | 50 ± 2 | 51 | 1 | 0.5 | 0.8 | 45 | -2.5 |"));
   CHECK(has(md3, "| 6 | HR-200-SP | residual_q_kPa | 30 ± 1.5 | 28.5 | -1.5 | -1 | 0.6 | 30.6 | 0.4 |"));
+  CHECK_FALSE(has(md3, "**Space mapping**"));
+  // the space mapping: bias = check - search (45 - 51 = -6, 30.6 - 28.5 = 2.1), the shifted targets 56 and
+  // 27.9, and the answer in the check geometry (49 and 30.3: residuals -0.5 and 0.2)
+  put(dir / "result.csv", slurp(dir / "result.csv") + "J_mapped,0.29\nmapped_eval,10\n");
+  put(dir / "fit.csv",
+      "line,case,metric,target,sigma,simulated,residual,normalised_residual,noise_sd,simulated_check,bias,"
+      "bias_sd,"
+      "mapped_target,mapped_sigma,simulated_mapped\n"
+      "5,HR-200-RF,peak_q_kPa,50,2,51,,,0.8,45,-6,1.13,56,2.5,49\n"
+      "6,HR-200-SP,residual_q_kPa,30,1.5,28.5,,,0.6,30.6,2.1,0.85,27.9,1.8,30.3\n");
+  calib::write_calibration_report(dir.string(), report.string(), nullptr);
+  const std::string md4 = slurp(report);
+  CHECK(has(md4, "simulated with `cell.sector_deg=360` (evaluation 10), is the answer: J = 0.29 there"));
+  CHECK(has(md4, "| 5 | HR-200-RF | peak_q_kPa | 50 ± 2 | -6 ± 1.13 | 56 ± 2.5 | 49 | -0.5 |"));
+  CHECK(has(md4, "| 6 | HR-200-SP | residual_q_kPa | 30 ± 1.5 | 2.1 ± 0.85 | 27.9 ± 1.8 | 30.3 | 0.2 |"));
 
   // a surrogate's posterior: the truth inside each 95 % credible interval (mu 0.5 in [0.4, 0.7]; mu_r 0.35
   // not in [0.1, 0.3]), and the posterior sd against 10 % of the range (0.06 of 0.8 yes, 0.1 of 0.7 no)

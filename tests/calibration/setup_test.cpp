@@ -74,6 +74,16 @@ TEST_CASE("settings are checked before anything runs", "[calibration][setup]") {
       "cannot be a free");
   bad([](calib::Settings& t) { t.optimizer.algorithm = "newton"; }, "algorithm", "is not one of");
   bad([](calib::Settings& t) { t.replicates = 1; }, "replicates", "must be >= 2");
+  CHECK(s.optimizer.algorithm == "surrogate");  // the default (reports/calibration-algorithms.md)
+  // the space mapping needs the check settings and the surrogate
+  bad([](calib::Settings& t) { t.check_correct = true; }, "check_correct", "needs the check's settings");
+  bad(
+      [](calib::Settings& t) {
+        t.check_correct = true;
+        t.check_set = dem::ringshear::parse_overrides({"cell.sector_deg=360"}, "--check-set");
+        t.optimizer.algorithm = "bobyqa";
+      },
+      "check_correct", "needs algorithm = \"surrogate\" (not 'bobyqa')");
 }
 
 TEST_CASE("a calibration TOML file", "[calibration][setup]") {
@@ -112,6 +122,7 @@ TEST_CASE("a calibration TOML file", "[calibration][setup]") {
   CHECK(s.check_set[0].key == "cell.sector_deg");
   CHECK(s.check_set[0].value == "360");
   CHECK(s.check_set[0].line == 14);
+  CHECK_FALSE(s.check_correct);
   try {
     calib::Settings t;
     calib::read_settings_file(
