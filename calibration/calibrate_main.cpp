@@ -304,6 +304,15 @@ int main(int argc, char** argv) {
           "  optimiser %s, at most %d evaluations, xtol %g of each range, first step %g; sensitivity %s\n",
           fs.optimizer.algorithm.c_str(), fs.optimizer.max_evaluations, fs.xtol, fs.initial_step,
           calib::to_string(fs.sensitivity).c_str());
+      if (!fs.check_set.empty()) {
+        std::string c;
+        for (const auto& o : fs.check_set) c += (c.empty() ? "" : ", ") + o.key + "=" + o.value;
+        std::printf("  check: the best point again with %s%s\n", c.c_str(),
+                    fs.check_correct
+                        ? "; space mapping: its bias removed from the targets, the mapped optimum "
+                          "checked the same way is the answer"
+                        : "");
+      }
       std::fflush(stdout);
     }
     if (dry) {
