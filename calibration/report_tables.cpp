@@ -163,6 +163,15 @@ std::string section_parameters(const CalibData& d) {
   return o + "\n";
 }
 
+namespace {
+// The check's settings as the report quotes them: `key=value`, comma-separated ("" when none).
+std::string check_settings(const CalibData& d) {
+  std::string s;
+  for (const auto& x : d.all("check")) s += (s.empty() ? "" : ", ") + code(x);
+  return s;
+}
+}  // namespace
+
 std::string section_fit(const CalibData& d) {
   std::string o = section_headings()[3] + "\n\n";
   if (!d.have_fit) return o + "Not computed: fit.csv is not in the calibration directory.\n\n";
@@ -172,8 +181,7 @@ std::string section_fit(const CalibData& d) {
        "point (— when the sensitivities were not computed).\n\n";
   const bool at_truth = d.fit.has("simulated_at_truth"), checked = d.fit.has("simulated_check");
   if (checked) {
-    std::string settings;
-    for (const auto& x : d.all("check")) settings += (settings.empty() ? "" : ", ") + code(x);
+    const std::string settings = check_settings(d);
     o += fmt::format(
         "**Check:** the best point simulated once more with {} on top of the search's settings, on the "
         "same packings (evaluation {}): J = {} there against {} in the search; the last columns give its "
@@ -230,8 +238,7 @@ std::string section_fit(const CalibData& d) {
                   all ? "" : " (targets without a simulated value left out)", num(d.result.number("J_best")));
   if (!d.fit.has("simulated_mapped")) return o;
   // the space mapping: the bias the check measured, the shifted targets, and the answer in the check geometry
-  std::string settings;
-  for (const auto& x : d.all("check")) settings += (settings.empty() ? "" : ", ") + code(x);
+  const std::string settings = check_settings(d);
   o += fmt::format(
       "**Space mapping** (`check_correct`): the check measured the bias of the search's settings against {} "
       "at the search's best point, b = check − search (same point, same packings); its sd is √2 × the "

@@ -302,15 +302,23 @@ TEST_CASE("the expected improvement equals its quadrature for one metric", "[cal
   CHECK(largest > 0.2 * J_ref);  // the comparison is not of zeros
 }
 
-TEST_CASE("what identifies what: the surrogate's swing of each metric across each parameter's range",
-          "[calibration][surrogate]") {
-  // two metrics of two parameters: y0 = 3 u0 (u1 plays no part), y1 = 2 u1^2 - u0 / 2 (a non-linear
-  // response: its swing over u1 through any point is 2, over u0 it is 0.5)
+namespace {
+// A 16-point GP surrogate of two metrics of two parameters: y0 = 3 u0 (u1 plays no part) and
+// y1 = 2 u1^2 - u0 / 2 (non-linear in u1).
+calib::SurrogateModel two_metric_surrogate() {
   const auto pts = calib::maximin_lhs(16, 2, 7u);
   std::vector<std::vector<double>> rows;
   for (const auto& u : pts) rows.push_back({3.0 * u[0], 2.0 * u[1] * u[1] - 0.5 * u[0]});
   const std::vector<calib::SurrogateTarget> t{{1.5, 0.1, {}}, {0.5, 0.1, {}}};
-  const calib::SurrogateModel m = calib::fit_surrogate(pts, rows, t);
+  return calib::fit_surrogate(pts, rows, t);
+}
+}  // namespace
+
+TEST_CASE("what identifies what: the surrogate's swing of each metric across each parameter's range",
+          "[calibration][surrogate]") {
+  // two metrics of two parameters: y0 = 3 u0 (u1 plays no part), y1 = 2 u1^2 - u0 / 2 (a non-linear
+  // response: its swing over u1 through any point is 2, over u0 it is 0.5)
+  const calib::SurrogateModel m = two_metric_surrogate();
   const auto sw = calib::response_swing(m, {0.4, 0.6});
   REQUIRE(sw.size() == 2);
   REQUIRE(sw[0].size() == 2);
@@ -326,11 +334,7 @@ TEST_CASE("Morris on the surrogate: the elementary effects of every metric's GP 
   // the functions of the swing test: y0 = 3 u0 has elementary effects 3 in u0 and 0 in u1 everywhere;
   // y1 = 2 u1^2 - u0 / 2 has -1/2 in u0 everywhere, and in u1 (steps of Delta = 2/3 from u in {0, 1/3},
   // 4 levels) 2 (2u + Delta) = 4/3 or 8/3, mean 2 and sd 2/3 over equally likely starts
-  const auto pts = calib::maximin_lhs(16, 2, 7u);
-  std::vector<std::vector<double>> rows;
-  for (const auto& u : pts) rows.push_back({3.0 * u[0], 2.0 * u[1] * u[1] - 0.5 * u[0]});
-  const std::vector<calib::SurrogateTarget> t{{1.5, 0.1, {}}, {0.5, 0.1, {}}};
-  const calib::SurrogateModel m = calib::fit_surrogate(pts, rows, t);
+  const calib::SurrogateModel m = two_metric_surrogate();
   const auto mo = calib::surrogate_morris(m, 2);
   REQUIRE(mo.size() == 2);
   CHECK(mo[0].trajectories == calib::kSurrogateMorrisTrajectories);
