@@ -34,6 +34,10 @@ void StudyProgress::set(std::size_t i, double fraction) {
   if (i < f_.size()) f_[i] = std::clamp(fraction, 0.0, 1.0);
 }
 
+double StudyProgress::fraction(std::size_t i) const {
+  return i < f_.size() ? f_[i] : 0.0;
+}
+
 double StudyProgress::fraction_done() const {
   return total_ > 0 ? done() / total_ : 1.0;
 }

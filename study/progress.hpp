@@ -17,6 +17,7 @@ class StudyProgress {
   // The ETA's clock starts at now_s: work done before it (cached cases) does not count toward the rate.
   void start(double now_s);
   void set(std::size_t case_index, double fraction);  // fraction of that case done, clamped to [0, 1]
+  double fraction(std::size_t case_index) const;      // that case's, as last set (0 for an unknown index)
   double fraction_done() const;                       // of the study's work, 0..1
   // Seconds left at now_s at the rate since start(); negative when unknown (nothing done since start).
   double eta_s(double now_s) const;

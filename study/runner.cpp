@@ -277,23 +277,21 @@ StudyOutcome run_study(const Plan& plan, const RunOptions& opt) {
   StudyProgress progress(std::move(weights));
   for (int i = 0; i < out.cases; ++i)
     if (std::find(todo.begin(), todo.end(), i) == todo.end()) progress.set(static_cast<std::size_t>(i), 1.0);
-  std::vector<double> frac(out.cases, 0.0);
   const auto clock0 = std::chrono::steady_clock::now();
   auto now_s = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
   };
   auto show = [&](int i, double f) {
     std::lock_guard<std::mutex> lock(mu);
-    frac[i] = f;
     progress.set(static_cast<std::size_t>(i), f);
     if (!opt.status || opt.quiet) return;
     std::string s = "study " + plan.name + ": " +
                     std::to_string(static_cast<int>(progress.fraction_done() * 100.0)) + " %";
     for (int k = 0; k < out.cases; ++k)
-      if (frac[k] > 0.0 && frac[k] < 1.0) {
+      if (const double fk = progress.fraction(static_cast<std::size_t>(k)); fk > 0.0 && fk < 1.0) {
         char b[64];
         std::snprintf(b, sizeof b, " | %d/%d %s %.0f %%", k + 1, out.cases, plan.cases[k].id.c_str(),
-                      frac[k] * 100);
+                      fk * 100);
         s += b;
       }
     if (const double eta = progress.eta_s(now_s()); eta >= 0) s += " | ETA " + fmt_time(eta);
