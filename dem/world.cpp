@@ -837,10 +837,14 @@ void stage_walls(StepContext& c) {
   auto& part = nb.wall_block_load;
   if (part.size() != static_cast<std::size_t>(nblk) * nw)
     part.assign(static_cast<std::size_t>(nblk) * nw, {});
-  auto& axis_point = nb.wall_axis_point;
-  axis_point.resize(nw);
+  // each wall's pose and unit axis, once per step for its thousands of candidates
+  auto& pose = nb.wall_pose;
+  auto& axis_unit = nb.wall_axis_unit;
+  pose.resize(nw);
+  axis_unit.resize(nw);
   for (std::size_t k = 0; k < nw; ++k) {
-    axis_point[k] = wall_axis_point(walls[k]);
+    pose[k] = wall_pose(walls[k]);
+    axis_unit[k] = walls[k].motion.axis.normalized();
   }
   // dynamic over the blocks: their work is uneven (most candidates are near the platens); a block's
   // partial loads are its own whichever thread sums them
@@ -873,7 +877,7 @@ void stage_walls(StepContext& c) {
           // minus the ball's angular-momentum change about the axis point
           NeighbourData::WallLoad& l = L[id];
           l.force -= force;
-          l.torque -= (lanes.x[k] - axis_point[id]).cross(force) + torque;
+          l.torque -= (lanes.x[k] - pose[id].axis_point).cross(force) + torque;
           ++l.contacts;
         }
         b.count = 0;
@@ -889,7 +893,8 @@ void stage_walls(StepContext& c) {
           const Vec3 xi = s == 0 ? P.x[i] : c.w.periodic.rotate_point(rot(c.R, s), P.x[i]);
           const Vec3 vi = s == 0 ? P.v[i] : Vec3(rot(c.R, s) * P.v[i]);
           const Vec3 wi = s == 0 ? P.w[i] : Vec3(rot(c.R, s) * P.w[i]);
-          const auto wc = wall_contact(wall, xi, ri);
+          const WallPose& wp = pose[id];
+          const auto wc = wall_contact(wall, wp, xi, ri);
           if (!wc || !(wc->delta > 0.0)) {
             if (nb.wall_active[q]) {
               nb.wall_active[q] = 0;
@@ -900,7 +905,11 @@ void stage_walls(StepContext& c) {
             continue;
           }
           const int k = b.count;
-          const Vec3 v_rel = (vi - ri * wi.cross(wc->n)) - wall_velocity_at(wall, wc->point);
+          // the wall's velocity at the contact point (wall_velocity_at, with the step's pose)
+          Vec3 v_wall = wall.motion.velocity;
+          if (wall.motion.omega != 0.0)
+            v_wall += wall.motion.omega * axis_unit[id].cross(wc->point - wp.axis_point);
+          const Vec3 v_rel = (vi - ri * wi.cross(wc->n)) - v_wall;
           const Vec3 w_rel = wi - wall.motion.omega * wall.motion.axis;
           const ContactHistory& h = nb.wall_hist[q];
           b.nx[k] = wc->n.x();

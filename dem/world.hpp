@@ -92,7 +92,8 @@ struct NeighbourData {
     int contacts = 0;
   };
   std::vector<WallLoad> wall_block_load;
-  std::vector<Vec3> wall_axis_point;  // per wall, this step
+  std::vector<WallPose> wall_pose;   // per wall, this step
+  std::vector<Vec3> wall_axis_unit;  // per wall: its motion axis normalised, this step
   // the near list (NeighbourSettings::near_skin): row i's near pair slots, ascending, are
   // near_pair[row_start[i] .. row_start[i] + near_count[i]); not part of a checkpoint (rebuilt on demand)
   std::vector<Index> near_count;  // (n)
