@@ -674,6 +674,8 @@ void store_batch(const StepContext& c, const PairSlots& ps, const BatchBodies& b
   Vec3* torque_i = ps.torque_i;
   NeighbourData::ColumnLoad* col_load = ps.col_load;
   const Index* pair_col = ps.pair_col;
+  Vec3* row_force = c.nb.row_force.data();
+  Vec3* row_torque = c.nb.row_torque.data();
   for (int k = 0; k < b.count; ++k) {
     const Index p = b.slot[k];
     active[p] = 1;
@@ -681,8 +683,12 @@ void store_batch(const StepContext& c, const PairSlots& ps, const BatchBodies& b
     hist[p].mr = Vec3(b.mrx[k], b.mry[k], b.mrz[k]);
     const Vec3 f(b.fx[k], b.fy[k], b.fz[k]);
     const Vec3 tj(b.tjx[k], b.tjy[k], b.tjz[k]);
+    const Vec3 ti(b.tix[k], b.tiy[k], b.tiz[k]);
     force[p] = f;
-    torque_i[p] = Vec3(b.tix[k], b.tiy[k], b.tiz[k]);
+    torque_i[p] = ti;
+    // row i's sums, in slot order (a batch's lanes are in scan order, and row i's follow its start)
+    row_force[bodies.i[k]] += f;
+    row_torque[bodies.i[k]] += ti;
     NeighbourData::ColumnLoad& col = col_load[pair_col[p]];
     if (const int s = bodies.image[k]; s != 0) {
       col.force_i = rot(c.R, -s) * f;
@@ -754,11 +760,17 @@ void stage_contact_forces(StepContext& c) {
   const Vec3* v = c.P.v.data();
   const Vec3* w = c.P.w.data();
   const double* radius = c.P.radius.data();
+  const double* mass = c.P.mass.data();
+  const Vec3 g = c.w.gravity;
+  c.nb.row_force.resize(static_cast<std::size_t>(n));
+  c.nb.row_torque.resize(static_cast<std::size_t>(n));
+  Vec3* row_force = c.nb.row_force.data();
+  Vec3* row_torque = c.nb.row_torque.data();
   // The scan keeps its arrays and the lane count in locals of the region (firstprivate): shared variables
   // reach the region through memory, and every store to a lane made the compiler reload them (perf: the
   // loop carried the lane count through a store and a load, and reloaded five pointers per pair).
 #pragma omp parallel if (n >= kParallelMin) num_threads(c.w.threads.team()) \
-    firstprivate(row_start, near_count, near_pair, near_work, x, v, w, radius)
+    firstprivate(row_start, near_count, near_pair, near_work, x, v, w, radius, mass, row_force, row_torque)
   {
     const Index* const pair_j = ps.pair_j;
     const std::int8_t* const image = ps.image;
@@ -779,6 +791,10 @@ void stage_contact_forces(StepContext& c) {
     for (Index i = first; i < last; ++i) {
       const Vec3 xi = x[i];
       const double ri = radius[i];
+      // the gather's sums start here: gravity, then row i's pairs as their batches are stored (a near pair
+      // that does not touch holds an exact zero, which changes no sum: the gather's bits)
+      row_force[i] = mass[i] * g;
+      row_torque[i] = Vec3::Zero();
       const Index m_end = row_start[i] + near_count[i];
       for (Index m = row_start[i]; m < m_end; ++m) {
         const Index p = near_pair[m];
@@ -962,15 +978,11 @@ bool stage_gather_integrate(StepContext& c) {
   const Index n = c.n;
   const double dt = c.dt;
   const double alpha = c.model.local_damping;
-  const Vec3 g = c.w.gravity;
   const bool move = !c.w.fixed_particles;
   // raw views, private to each thread (firstprivate): through the vectors every store to a particle made
   // the compiler reload their data pointers
-  const Index* row_start = c.nb.row_start.data();
-  const Index* near_count = c.nb.near_count.data();
-  const Index* near_pair = c.nb.near_pair.data();
-  const Vec3* pair_force = c.nb.pair_force.data();
-  const Vec3* pair_torque_i = c.nb.pair_torque_i.data();
+  const Vec3* row_force = c.nb.row_force.data();
+  const Vec3* row_torque = c.nb.row_torque.data();
   const Index* col_start = c.nb.col_start.data();
   const Index* near_col_count = c.nb.near_col_count.data();
   const Index* near_col = c.nb.near_col.data();
@@ -979,7 +991,6 @@ bool stage_gather_integrate(StepContext& c) {
   const std::int8_t* wall_image = c.nb.wall_image.data();
   const Vec3* wall_force = c.nb.wall_force.data();
   const Vec3* wall_torque = c.nb.wall_torque.data();
-  const double* mass = c.P.mass.data();
   const double* inv_mass = c.P.inv_mass.data();
   const double* inv_inertia = c.P.inv_inertia.data();
   Vec3* x = c.P.x.data();
@@ -989,23 +1000,17 @@ bool stage_gather_integrate(StepContext& c) {
   Vec3* t = c.P.t.data();
   const ImageRotations& R = c.R;
   bool bad = false;
-#pragma omp parallel for schedule(static) reduction(||                                                       \
-                                                    : bad) if (n >= kParallelMin)                            \
-    num_threads(c.w.threads.team())                                                                          \
-        firstprivate(row_start, near_count, near_pair, pair_force, pair_torque_i, col_start, near_col_count, \
-                     near_col, col_load, wall_start, wall_image, wall_force, wall_torque, mass, inv_mass,    \
-                     inv_inertia, x, v, w, f, t)
+#pragma omp parallel for schedule(static) reduction(||                                                 \
+                                                    : bad) if (n >= kParallelMin)                      \
+    num_threads(c.w.threads.team())                                                                    \
+        firstprivate(row_force, row_torque, col_start, near_col_count, near_col, col_load, wall_start, \
+                     wall_image, wall_force, wall_torque, inv_mass, inv_inertia, x, v, w, f, t)
   for (Index i = 0; i < n; ++i) {
-    Vec3 F = mass[i] * g;
-    Vec3 T = Vec3::Zero();
-    // the row's near pairs only (build_near_list): the others carry no load, and adding an exact zero
-    // changes no sum (but the sign of a zero, which a gravity without a -0 component never makes)
-    const Index m_end = row_start[i] + near_count[i];
-    for (Index m = row_start[i]; m < m_end; ++m) {
-      const Index p = near_pair[m];
-      F += pair_force[p];
-      T += pair_torque_i[p];
-    }
+    // gravity and the row's touching pairs, summed by the contact stage (store_batch) in slot order: the
+    // other near pairs carry no load, and adding an exact zero changes no sum (but the sign of a zero,
+    // which a gravity without a -0 component never makes)
+    Vec3 F = row_force[i];
+    Vec3 T = row_torque[i];
     const Index k_end = col_start[i] + near_col_count[i];
     for (Index k = col_start[i]; k < k_end; ++k) {  // in i's frame
       const NeighbourData::ColumnLoad& l = col_load[near_col[k]];
