@@ -38,9 +38,7 @@ Vec3 wall_axis_point(const Wall& w) {
 }
 
 Vec3 wall_velocity_at(const Wall& w, const Vec3& x) {
-  Vec3 v = w.motion.velocity;
-  if (w.motion.omega != 0.0) v += w.motion.omega * w.motion.axis.normalized().cross(x - wall_axis_point(w));
-  return v;
+  return wall_velocity_at(w, wall_pose(w), x);
 }
 
 double wall_reach(const Wall& w) {

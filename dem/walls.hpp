@@ -85,15 +85,22 @@ Mat3 wall_rotation(const Wall& w);
 Vec3 wall_axis_point(const Wall& w);
 // Velocity of the wall's material point at x.
 Vec3 wall_velocity_at(const Wall& w, const Vec3& x);
-// A wall's current pose as the contact test uses it: taken once (wall_pose), then many contacts tested
-// against it (the walls stage tests thousands per step).
+// A wall's current pose as the contact test and the wall's velocity use it: taken once (wall_pose), then
+// many contacts evaluated against it (the walls stage evaluates thousands per step).
 struct WallPose {
   bool moved = false;        // rotated away from the reference pose (angle != 0)
   Vec3 axis_point{0, 0, 0};  // current axis point: motion.axis_point + offset
   Mat3 rotation = Mat3::Identity();
+  Vec3 axis_unit{0, 0, 1};  // motion.axis normalised
 };
 inline WallPose wall_pose(const Wall& w) {
-  return WallPose{w.angle != 0.0, w.motion.axis_point + w.offset, w.rotation};
+  return WallPose{w.angle != 0.0, w.motion.axis_point + w.offset, w.rotation, w.motion.axis.normalized()};
+}
+// Velocity of the wall's material point at x, the wall in the given pose.
+inline Vec3 wall_velocity_at(const Wall& w, const WallPose& pose, const Vec3& x) {
+  Vec3 v = w.motion.velocity;
+  if (w.motion.omega != 0.0) v += w.motion.omega * pose.axis_unit.cross(x - pose.axis_point);
+  return v;
 }
 // Contact of a sphere (centre x, radius r) with the wall in its current pose; `margin` widens the test
 // (used to build candidate lists: returns a contact with delta > -margin).

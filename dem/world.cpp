@@ -439,13 +439,15 @@ void build_wall_candidates(World& w, const CellGrid& g, const ImageRotations& R)
   std::vector<std::uint8_t> variant(static_cast<std::size_t>(nwall), 0);
   if (per.enabled)
     for (Index k = 0; k < nwall; ++k) variant[k] = !invariant_under(w.walls[k], per);
+  std::vector<WallPose> pose(static_cast<std::size_t>(nwall));
+  for (Index k = 0; k < nwall; ++k) pose[k] = wall_pose(w.walls[k]);
   auto for_each_wall = [&](Index i, auto&& fn) {
     for (Index k = 0; k < nwall; ++k) {
-      if (wall_contact(w.walls[k], P.x[i], P.radius[i], skin)) fn(k, std::int8_t{0});
+      if (wall_contact(w.walls[k], pose[k], P.x[i], P.radius[i], skin)) fn(k, std::int8_t{0});
       if (per.enabled && variant[k] && g.near[i])
         for (const int s : {1, -1})
           if ((g.near[i] & (s == 1 ? 1 : 2)) &&
-              wall_contact(w.walls[k], per.rotate_point(rot(R, s), P.x[i]), P.radius[i], skin))
+              wall_contact(w.walls[k], pose[k], per.rotate_point(rot(R, s), P.x[i]), P.radius[i], skin))
             fn(k, static_cast<std::int8_t>(s));
     }
   };
@@ -853,17 +855,12 @@ void stage_walls(StepContext& c) {
   auto& part = nb.wall_block_load;
   if (part.size() != static_cast<std::size_t>(nblk) * nw)
     part.assign(static_cast<std::size_t>(nblk) * nw, {});
-  // each wall's pose and unit axis, once per step for its thousands of candidates
+  // each wall's pose, once per step for its thousands of candidates
   auto& pose = nb.wall_pose;
-  auto& axis_unit = nb.wall_axis_unit;
   pose.resize(nw);
-  axis_unit.resize(nw);
-  for (std::size_t k = 0; k < nw; ++k) {
-    pose[k] = wall_pose(walls[k]);
-    axis_unit[k] = walls[k].motion.axis.normalized();
-  }
-  // dynamic over the blocks: their work is uneven (most candidates are near the platens); a block's
-  // partial loads are its own whichever thread sums them
+  for (std::size_t k = 0; k < nw; ++k) pose[k] = wall_pose(walls[k]);
+    // dynamic over the blocks: their work is uneven (most candidates are near the platens); a block's
+    // partial loads are its own whichever thread sums them
 #pragma omp parallel if (n >= kParallelMin) num_threads(c.w.threads.team())
   {
     // the touching candidates go through the law in batches (contact_batch.hpp, contact_force()'s bits);
@@ -921,11 +918,7 @@ void stage_walls(StepContext& c) {
             continue;
           }
           const int k = b.count;
-          // the wall's velocity at the contact point (wall_velocity_at, with the step's pose)
-          Vec3 v_wall = wall.motion.velocity;
-          if (wall.motion.omega != 0.0)
-            v_wall += wall.motion.omega * axis_unit[id].cross(wc->point - wp.axis_point);
-          const Vec3 v_rel = (vi - ri * wi.cross(wc->n)) - v_wall;
+          const Vec3 v_rel = (vi - ri * wi.cross(wc->n)) - wall_velocity_at(wall, wp, wc->point);
           const Vec3 w_rel = wi - wall.motion.omega * wall.motion.axis;
           const ContactHistory& h = nb.wall_hist[q];
           b.nx[k] = wc->n.x();

@@ -92,8 +92,7 @@ struct NeighbourData {
     int contacts = 0;
   };
   std::vector<WallLoad> wall_block_load;
-  std::vector<WallPose> wall_pose;   // per wall, this step
-  std::vector<Vec3> wall_axis_unit;  // per wall: its motion axis normalised, this step
+  std::vector<WallPose> wall_pose;  // per wall, this step
   // the near list (NeighbourSettings::near_skin): row i's near pair slots, ascending, are
   // near_pair[row_start[i] .. row_start[i] + near_count[i]); not part of a checkpoint (rebuilt on demand)
   std::vector<Index> near_count;  // (n)
@@ -102,13 +101,13 @@ struct NeighbourData {
   // the work of each row's share of the contact stage, cumulated: near_work[i] = sum over rows k < i of
   // (near_count[k] + 1); (n + 1) entries. The stage splits the rows into contiguous ranges of equal work.
   std::vector<Index> near_work;
-  std::vector<Index> near_col_count;  // (n)
-  // per particle, this step (the contact stage writes them, the gather continues the sums): its gravity
-  // plus its row's pair forces, and its row's pair torques, summed in slot order
-  std::vector<Vec3> row_force, row_torque;
+  std::vector<Index> near_col_count;      // (n)
   std::vector<Index> near_col;            // (P)
   std::vector<std::uint8_t> col_is_near;  // (P, column order) scratch of the build
   std::vector<Vec3> x_near_ref;           // positions at its last build
+  // per particle, this step (the contact stage writes them, the gather continues the sums): its gravity
+  // plus its row's pair forces, and its row's pair torques, summed in slot order
+  std::vector<Vec3> row_force, row_torque;
   double near_skin = 0.0;
   bool near_valid = false;
   // rebuild bookkeeping
