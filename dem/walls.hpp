@@ -207,15 +207,18 @@ inline std::optional<WallContact> contact_ref(const BoxWall& s, const Vec3& x, d
 
 }  // namespace detail
 
-inline std::optional<WallContact> wall_contact(const Wall& w, const WallPose& pose, const Vec3& x, double r,
-                                               double margin) {
+// The contact with a wall whose shape the caller knows (the walls stage dispatches on the shape once per
+// wall, not once per candidate): wall_contact() without the std::visit, the same arithmetic.
+template <class Shape>
+inline std::optional<WallContact> shape_contact(const Shape& s, const Wall& w, const WallPose& pose,
+                                                const Vec3& x, double r, double margin = 0.0) {
   Vec3 x0;
   if (pose.moved) {
     x0 = w.motion.axis_point + pose.rotation.transpose() * (x - pose.axis_point);
   } else {
     x0 = x - w.offset;
   }
-  auto c = std::visit([&](const auto& s) { return detail::contact_ref(s, x0, r, margin); }, w.shape);
+  auto c = detail::contact_ref(s, x0, r, margin);
   if (!c) return c;
   if (pose.moved) {
     c->n = pose.rotation * c->n;
@@ -224,6 +227,11 @@ inline std::optional<WallContact> wall_contact(const Wall& w, const WallPose& po
     c->point += w.offset;
   }
   return c;
+}
+
+inline std::optional<WallContact> wall_contact(const Wall& w, const WallPose& pose, const Vec3& x, double r,
+                                               double margin) {
+  return std::visit([&](const auto& s) { return shape_contact(s, w, pose, x, r, margin); }, w.shape);
 }
 
 }  // namespace dem

@@ -547,6 +547,7 @@ void rebuild_neighbours(World& w) {
   record_reference(w);
   w.nb.valid = true;
   w.nb.near_valid = false;
+  w.nb.wall_groups_valid = false;
   ++w.profile.rebuilds;
 }
 
@@ -838,9 +839,36 @@ struct WallLanes {
   Vec3 x[WallBatch::B], point[WallBatch::B];  // the ball's centre (or its image's) and the contact point
 };
 
+// The candidate slots of each block of particles grouped by wall (NeighbourData::wall_group_*), a
+// counting sort of the slots by (block, wall) that keeps each group's slots ascending.
+void build_wall_groups(StepContext& c, Index nblk, std::size_t nw) {
+  NeighbourData& nb = c.nb;
+  const Index n = c.n;
+  const std::size_t nq = nb.wall_id.size();
+  nb.wall_ball.resize(nq);
+  for (Index i = 0; i < n; ++i)
+    for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) nb.wall_ball[q] = i;
+  const auto group = [&](std::size_t q) {
+    return static_cast<std::size_t>(nb.wall_ball[q] / kWallBlock) * nw +
+           static_cast<std::size_t>(nb.wall_id[q]);
+  };
+  nb.wall_group_start.assign(static_cast<std::size_t>(nblk) * nw + 1, 0);
+  for (std::size_t q = 0; q < nq; ++q) ++nb.wall_group_start[group(q) + 1];
+  for (std::size_t g = 0; g + 1 < nb.wall_group_start.size(); ++g)
+    nb.wall_group_start[g + 1] += nb.wall_group_start[g];
+  std::vector<Index> next(nb.wall_group_start.begin(), nb.wall_group_start.end() - 1);
+  nb.wall_group_slot.resize(nq);
+  for (std::size_t q = 0; q < nq; ++q) nb.wall_group_slot[next[group(q)]++] = static_cast<Index>(q);
+  nb.wall_groups_valid = true;
+}
+
 // Ball-wall contact law and the loads on the walls, parallel over fixed blocks of particles: each particle
 // writes its own candidate slots, each block its own partial force, torque and contact count per wall;
 // then the blocks are summed in order, so the wall loads do not depend on the thread count.
+//
+// A block's candidates are taken wall by wall (each wall's in slot order), so that the shape is known in
+// the loop (no dispatch per candidate). Each wall's partial load of a block then sums its contacts in the
+// order of their slots, as a pass in slot order over the whole block does: the same bits.
 void stage_walls(StepContext& c) {
   Particles& P = c.P;
   NeighbourData& nb = c.nb;
@@ -855,6 +883,7 @@ void stage_walls(StepContext& c) {
   auto& part = nb.wall_block_load;
   if (part.size() != static_cast<std::size_t>(nblk) * nw)
     part.assign(static_cast<std::size_t>(nblk) * nw, {});
+  if (!nb.wall_groups_valid) build_wall_groups(c, nblk, nw);
   // each wall's pose, once per step for its thousands of candidates
   auto& pose = nb.wall_pose;
   pose.resize(nw);
@@ -864,10 +893,23 @@ void stage_walls(StepContext& c) {
 #pragma omp parallel if (n >= kParallelMin) num_threads(c.w.threads.team())
   {
     // the touching candidates go through the law in batches (contact_batch.hpp, contact_force()'s bits);
-    // a batch is flushed in candidate order and before its block ends, so each wall's partial load of a
-    // block sums its contacts in the order of their slots, as the scalar loop did
+    // a batch is flushed before its block ends, and each wall's lanes are in slot order
     WallBatch b;
     WallLanes lanes;
+    const Index* const group_start = nb.wall_group_start.data();
+    const Index* const group_slot = nb.wall_group_slot.data();
+    const Index* const wall_ball = nb.wall_ball.data();
+    const std::int8_t* const wall_image = nb.wall_image.data();
+    std::uint8_t* const wall_active = nb.wall_active.data();
+    ContactHistory* const wall_hist = nb.wall_hist.data();
+    Vec3* const wall_force = nb.wall_force.data();
+    Vec3* const wall_point = nb.wall_point.data();
+    Vec3* const wall_torque = nb.wall_torque.data();
+    const Vec3* const x = P.x.data();
+    const Vec3* const v = P.v.data();
+    const Vec3* const w = P.w.data();
+    const double* const radius = P.radius.data();
+    const double* const mass = P.mass.data();
 #pragma omp for schedule(dynamic, 1) nowait
     for (Index blk = 0; blk < nblk; ++blk) {
       NeighbourData::WallLoad* L = &part[static_cast<std::size_t>(blk) * nw];
@@ -878,13 +920,13 @@ void stage_walls(StepContext& c) {
           const Index q = lanes.slot[k], id = lanes.wall[k];
           const Vec3 nk(b.nx[k], b.ny[k], b.nz[k]), force(b.fx[k], b.fy[k], b.fz[k]);
           const Vec3 shear(b.shx[k], b.shy[k], b.shz[k]), moment(b.mx[k], b.my[k], b.mz[k]);
-          nb.wall_hist[q] =
+          wall_hist[q] =
               ContactHistory{Vec3(b.fsx[k], b.fsy[k], b.fsz[k]), Vec3(b.mrx[k], b.mry[k], b.mrz[k])};
           const Vec3 torque = -lanes.r[k] * nk.cross(shear) + moment;
-          nb.wall_active[q] = 1;
-          nb.wall_force[q] = force;
-          nb.wall_point[q] = lanes.point[k];
-          nb.wall_torque[q] = torque;
+          wall_active[q] = 1;
+          wall_force[q] = force;
+          wall_point[q] = lanes.point[k];
+          wall_torque[q] = torque;
           // the wall's load: the reaction of the ball's force (applied at x_i - R n, the ball's lever arm)
           // and of its rolling moment; `torque` is the ball's torque about its centre, so this is exactly
           // minus the ball's angular-momentum change about the axis point
@@ -895,58 +937,66 @@ void stage_walls(StepContext& c) {
         }
         b.count = 0;
       };
-      const Index end = std::min<Index>(n, (blk + 1) * kWallBlock);
-      for (Index i = blk * kWallBlock; i < end; ++i) {
-        const double ri = P.radius[i];
-        for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) {
-          const Index id = nb.wall_id[q];
-          const Wall& wall = walls[id];
-          const int s = nb.wall_image[q];
-          // the ball, or its periodic image that touches the wall: results in the image's frame
-          const Vec3 xi = s == 0 ? P.x[i] : c.w.periodic.rotate_point(rot(c.R, s), P.x[i]);
-          const Vec3 vi = s == 0 ? P.v[i] : Vec3(rot(c.R, s) * P.v[i]);
-          const Vec3 wi = s == 0 ? P.w[i] : Vec3(rot(c.R, s) * P.w[i]);
-          const WallPose& wp = pose[id];
-          const auto wc = wall_contact(wall, wp, xi, ri);
-          if (!wc || !(wc->delta > 0.0)) {
-            if (nb.wall_active[q]) {
-              nb.wall_active[q] = 0;
-              nb.wall_hist[q] = ContactHistory{};
-              nb.wall_force[q].setZero();
-              nb.wall_torque[q].setZero();
-            }
-            continue;
-          }
-          const int k = b.count;
-          const Vec3 v_rel = (vi - ri * wi.cross(wc->n)) - wall_velocity_at(wall, wp, wc->point);
-          const Vec3 w_rel = wi - wall.motion.omega * wall.motion.axis;
-          const ContactHistory& h = nb.wall_hist[q];
-          b.nx[k] = wc->n.x();
-          b.ny[k] = wc->n.y();
-          b.nz[k] = wc->n.z();
-          b.delta[k] = wc->delta;
-          b.vrx[k] = v_rel.x();
-          b.vry[k] = v_rel.y();
-          b.vrz[k] = v_rel.z();
-          b.wrx[k] = w_rel.x();
-          b.wry[k] = w_rel.y();
-          b.wrz[k] = w_rel.z();
-          b.r_eff[k] = ri;
-          b.m_eff[k] = P.mass[i];
-          b.fsx[k] = h.fs.x();
-          b.fsy[k] = h.fs.y();
-          b.fsz[k] = h.fs.z();
-          b.mrx[k] = h.mr.x();
-          b.mry[k] = h.mr.y();
-          b.mrz[k] = h.mr.z();
-          lanes.slot[k] = q;
-          lanes.wall[k] = id;
-          lanes.r[k] = ri;
-          lanes.x[k] = xi;
-          lanes.point[k] = wc->point;
-          b.count = k + 1;
-          if (b.count == WallBatch::B) flush();
-        }
+      for (std::size_t id = 0; id < nw; ++id) {
+        const Index g_begin = group_start[static_cast<std::size_t>(blk) * nw + id];
+        const Index g_end = group_start[static_cast<std::size_t>(blk) * nw + id + 1];
+        if (g_begin == g_end) continue;
+        const Wall& wall = walls[id];
+        const WallPose& wp = pose[id];
+        const Vec3 wall_spin = wall.motion.omega * wall.motion.axis;
+        std::visit(
+            [&](const auto& shape) {
+              for (Index m = g_begin; m < g_end; ++m) {
+                const Index q = group_slot[m];
+                const Index i = wall_ball[q];
+                const double ri = radius[i];
+                const int s = wall_image[q];
+                // the ball, or its periodic image that touches the wall: results in the image's frame
+                const Vec3 xi = s == 0 ? x[i] : c.w.periodic.rotate_point(rot(c.R, s), x[i]);
+                const auto wc = shape_contact(shape, wall, wp, xi, ri);
+                if (!wc || !(wc->delta > 0.0)) {
+                  if (wall_active[q]) {
+                    wall_active[q] = 0;
+                    wall_hist[q] = ContactHistory{};
+                    wall_force[q].setZero();
+                    wall_torque[q].setZero();
+                  }
+                  continue;
+                }
+                const Vec3 vi = s == 0 ? v[i] : Vec3(rot(c.R, s) * v[i]);
+                const Vec3 wi = s == 0 ? w[i] : Vec3(rot(c.R, s) * w[i]);
+                const int k = b.count;
+                const Vec3 v_rel = (vi - ri * wi.cross(wc->n)) - wall_velocity_at(wall, wp, wc->point);
+                const Vec3 w_rel = wi - wall_spin;
+                const ContactHistory& h = wall_hist[q];
+                b.nx[k] = wc->n.x();
+                b.ny[k] = wc->n.y();
+                b.nz[k] = wc->n.z();
+                b.delta[k] = wc->delta;
+                b.vrx[k] = v_rel.x();
+                b.vry[k] = v_rel.y();
+                b.vrz[k] = v_rel.z();
+                b.wrx[k] = w_rel.x();
+                b.wry[k] = w_rel.y();
+                b.wrz[k] = w_rel.z();
+                b.r_eff[k] = ri;
+                b.m_eff[k] = mass[i];
+                b.fsx[k] = h.fs.x();
+                b.fsy[k] = h.fs.y();
+                b.fsz[k] = h.fs.z();
+                b.mrx[k] = h.mr.x();
+                b.mry[k] = h.mr.y();
+                b.mrz[k] = h.mr.z();
+                lanes.slot[k] = q;
+                lanes.wall[k] = static_cast<Index>(id);
+                lanes.r[k] = ri;
+                lanes.x[k] = xi;
+                lanes.point[k] = wc->point;
+                b.count = k + 1;
+                if (b.count == WallBatch::B) flush();
+              }
+            },
+            wall.shape);
       }
       if (b.count > 0) flush();
     }

@@ -93,6 +93,13 @@ struct NeighbourData {
   };
   std::vector<WallLoad> wall_block_load;
   std::vector<WallPose> wall_pose;  // per wall, this step
+  // the candidate slots grouped by block and wall, for the walls stage (one shape per loop): those of
+  // block b and wall k, ascending, are wall_group_slot[wall_group_start[b * walls + k] ..
+  // wall_group_start[b * walls + k + 1]); and each slot's ball. Not part of a checkpoint (rebuilt on demand)
+  std::vector<Index> wall_group_start;  // (blocks * walls + 1)
+  std::vector<Index> wall_group_slot;   // (Q)
+  std::vector<Index> wall_ball;         // (Q)
+  bool wall_groups_valid = false;
   // the near list (NeighbourSettings::near_skin): row i's near pair slots, ascending, are
   // near_pair[row_start[i] .. row_start[i] + near_count[i]); not part of a checkpoint (rebuilt on demand)
   std::vector<Index> near_count;  // (n)
