@@ -62,7 +62,14 @@ struct PreparationConfig {
   double platen_speed = 0.2;                // [m/s] top platen lowering speed
   double platen_contact_stress = 5e3;       // [Pa] lowering ends when the top platen carries this
   double equilibrium_ratio = 1e-5;          // paper: "equilibrated in the order of 1e-5"
-  double equilibrium_max_time = 0.2;        // [s] simulated
+  // [s] simulated. The first equilibration (gravity off, at the ~30 kPa the lowering leaves) never reaches
+  // equilibrium_ratio: full scale, the ratio stays at 1e-3 to 3e-2 for as long as it runs; the final
+  // equilibration at sigma_n is the one that reaches the paper's 1e-5. So this cap only decides how long
+  // the bed settles before the servo: 0.02 s (was 0.2 s up to commit 9758a85; reports/factors_sector.md's
+  // `eq002`: porosity +0.0008 / +0.0014 and peak q -6.8 / +0.5 kPa, within 2 sqrt 2 s of the seed noise;
+  // the full-ring paper specimen HR-200-RF: h0 22.65 against 22.62 mm, porosity 0.4666 against 0.4658,
+  // seed sd 0.05 mm / 0.0015) takes 100 s, a third, off the full-scale preparation on 2 threads.
+  double equilibrium_max_time = 0.02;
   double servo_tolerance = 0.01;            // relative sigma_n error to accept the consolidated state
   double servo_ratio = 1e-4;                // ... together with this unbalanced-force ratio
   double servo_max_time = 0.5;              // [s] simulated
