@@ -703,6 +703,20 @@ void store_batch(const StepContext& c, const PairSlots& ps, const BatchBodies& b
   }
 }
 
+// Lane k of three lane arrays of a batch: a vector's components.
+inline void set_lane(double* ax, double* ay, double* az, int k, const Vec3& a) {
+  ax[k] = a.x();
+  ay[k] = a.y();
+  az[k] = a.z();
+}
+
+// A contact's history into lane k of a batch (PairBatch and WallBatch have the same history members).
+template <class Batch>
+inline void load_history(Batch& b, int k, const ContactHistory& h) {
+  set_lane(b.fsx, b.fsy, b.fsz, k, h.fs);
+  set_lane(b.mrx, b.mry, b.mrz, k, h.mr);
+}
+
 // Second pass over a filled batch: the two bodies' masses, velocities, spins (j's rotated with its
 // periodic image) and the pair's history into the lanes.
 void load_batch_state(const StepContext& c, const PairSlots& ps, const BatchBodies& bodies, PairBatch& b) {
@@ -716,27 +730,11 @@ void load_batch_state(const StepContext& c, const PairSlots& ps, const BatchBodi
     b.ri[k] = radius[i];
     b.mi[k] = mass[i];
     b.mj[k] = mass[j];
-    b.vix[k] = v[i].x();
-    b.viy[k] = v[i].y();
-    b.viz[k] = v[i].z();
-    b.wix[k] = w[i].x();
-    b.wiy[k] = w[i].y();
-    b.wiz[k] = w[i].z();
-    const Vec3 vj = s == 0 ? v[j] : Vec3(rot(c.R, s) * v[j]);
-    const Vec3 wj = s == 0 ? w[j] : Vec3(rot(c.R, s) * w[j]);
-    b.vjx[k] = vj.x();
-    b.vjy[k] = vj.y();
-    b.vjz[k] = vj.z();
-    b.wjx[k] = wj.x();
-    b.wjy[k] = wj.y();
-    b.wjz[k] = wj.z();
-    const ContactHistory& h = ps.hist[b.slot[k]];
-    b.fsx[k] = h.fs.x();
-    b.fsy[k] = h.fs.y();
-    b.fsz[k] = h.fs.z();
-    b.mrx[k] = h.mr.x();
-    b.mry[k] = h.mr.y();
-    b.mrz[k] = h.mr.z();
+    set_lane(b.vix, b.viy, b.viz, k, v[i]);
+    set_lane(b.wix, b.wiy, b.wiz, k, w[i]);
+    set_lane(b.vjx, b.vjy, b.vjz, k, s == 0 ? v[j] : Vec3(rot(c.R, s) * v[j]));
+    set_lane(b.wjx, b.wjy, b.wjz, k, s == 0 ? w[j] : Vec3(rot(c.R, s) * w[j]));
+    load_history(b, k, ps.hist[b.slot[k]]);
   }
 }
 
@@ -815,9 +813,7 @@ void stage_contact_forces(StepContext& c) {
         const bool touching = !(dist2 >= rs * rs);
         const int k = count;
         b.slot[k] = p;
-        b.dx[k] = d.x();
-        b.dy[k] = d.y();
-        b.dz[k] = d.z();
+        set_lane(b.dx, b.dy, b.dz, k, d);
         b.dist2[k] = dist2;
         b.rj[k] = rj;
         bodies.i[k] = i;
