@@ -710,13 +710,6 @@ inline void set_lane(double* ax, double* ay, double* az, int k, const Vec3& a) {
   az[k] = a.z();
 }
 
-// A contact's history into lane k of a batch (PairBatch and WallBatch have the same history members).
-template <class Batch>
-inline void load_history(Batch& b, int k, const ContactHistory& h) {
-  set_lane(b.fsx, b.fsy, b.fsz, k, h.fs);
-  set_lane(b.mrx, b.mry, b.mrz, k, h.mr);
-}
-
 // Second pass over a filled batch: the two bodies' masses, velocities, spins (j's rotated with its
 // periodic image) and the pair's history into the lanes.
 void load_batch_state(const StepContext& c, const PairSlots& ps, const BatchBodies& bodies, PairBatch& b) {
@@ -734,7 +727,9 @@ void load_batch_state(const StepContext& c, const PairSlots& ps, const BatchBodi
     set_lane(b.wix, b.wiy, b.wiz, k, w[i]);
     set_lane(b.vjx, b.vjy, b.vjz, k, s == 0 ? v[j] : Vec3(rot(c.R, s) * v[j]));
     set_lane(b.wjx, b.wjy, b.wjz, k, s == 0 ? w[j] : Vec3(rot(c.R, s) * w[j]));
-    load_history(b, k, ps.hist[b.slot[k]]);
+    const ContactHistory& h = ps.hist[b.slot[k]];
+    set_lane(b.fsx, b.fsy, b.fsz, k, h.fs);
+    set_lane(b.mrx, b.mry, b.mrz, k, h.mr);
   }
 }
 
