@@ -1070,10 +1070,15 @@ bool stage_gather_integrate(StepContext& c) {
       // and a resting bed never settles.
       const Vec3 vt = vi + (0.5 * dt * inv_mass[i]) * F;
       const Vec3 wt = wi + (0.5 * dt * inv_inertia[i]) * T;
+      // sign(F v) as (F v > 0) - (F v < 0), without a branch: the sign is random in a settling bed, and
+      // the branches of a ?: chain mispredicted (perf: the gather was 42 % of the preparation after the
+      // deposit). The same values: +1, -1, and +0 for a zero or a NaN product.
       for (int a = 0; a < 3; ++a) {
         const double fv = F[a] * vt[a], tw = T[a] * wt[a];
-        F[a] *= 1.0 - alpha * (fv > 0.0 ? 1.0 : (fv < 0.0 ? -1.0 : 0.0));
-        T[a] *= 1.0 - alpha * (tw > 0.0 ? 1.0 : (tw < 0.0 ? -1.0 : 0.0));
+        const int sf = static_cast<int>(fv > 0.0) - static_cast<int>(fv < 0.0);
+        const int st = static_cast<int>(tw > 0.0) - static_cast<int>(tw < 0.0);
+        F[a] *= 1.0 - alpha * static_cast<double>(sf);
+        T[a] *= 1.0 - alpha * static_cast<double>(st);
       }
     }
     if (move) {
