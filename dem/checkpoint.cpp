@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 #include <type_traits>
+#include <utility>
 
 #include "dem/common/files.hpp"
 #include "dem/hash.hpp"
@@ -209,7 +210,7 @@ void read_world(Reader& r, World& w) {
 
 }  // namespace
 
-void save_checkpoint(const std::string& path, const World& w, const std::string& user) {
+std::string checkpoint_bytes(const World& w, const std::string& user) {
   Writer payload;
   write_world(payload, w);
   payload.str(user);
@@ -219,8 +220,12 @@ void save_checkpoint(const std::string& path, const World& w, const std::string&
   file.pod(static_cast<std::uint64_t>(payload.out.size()));
   file.out.append(payload.out);
   file.pod(fnv1a(payload.out));
+  return std::move(file.out);
+}
+
+void save_checkpoint(const std::string& path, const World& w, const std::string& user) {
   try {
-    common::write_file_atomic(path, file.out);
+    common::write_file_atomic(path, checkpoint_bytes(w, user));
   } catch (const common::FileError& e) {
     throw DemError(e.what());  // the engine's one error type (dem/types.hpp)
   }

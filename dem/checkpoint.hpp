@@ -18,6 +18,8 @@ inline constexpr std::uint32_t kCheckpointVersion = 3;  // 2: periodic sector, i
 // `user` is an opaque blob stored with the world (clients keep their own state there, e.g. a servo).
 // Throws DemError when the file cannot be written (the old file, if any, is then left as it was).
 void save_checkpoint(const std::string& path, const World& w, const std::string& user = {});
+// The bytes save_checkpoint writes (for a caller that writes them itself, e.g. in the background).
+std::string checkpoint_bytes(const World& w, const std::string& user = {});
 // Throws DemError on a missing file, wrong magic or version, truncation or checksum mismatch.
 World load_checkpoint(const std::string& path, std::string* user = nullptr);
 

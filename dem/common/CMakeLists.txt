@@ -3,4 +3,4 @@
 # gnuplot runner, string helpers.
 add_library(common STATIC toml_input.cpp files.cpp csv.cpp gnuplot.cpp strings.cpp names.cpp work_limits.cpp)
 target_include_directories(common PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(common PUBLIC tomlplusplus::tomlplusplus PRIVATE fmt::fmt ringshear_warnings)
+target_link_libraries(common PUBLIC tomlplusplus::tomlplusplus Threads::Threads PRIVATE fmt::fmt ringshear_warnings)

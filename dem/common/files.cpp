@@ -39,6 +39,26 @@ void write_file_atomic(const std::string& path, const std::string& content) {
   }
 }
 
+BackgroundWriter::~BackgroundWriter() {
+  if (thread_.joinable()) thread_.join();
+}
+
+void BackgroundWriter::wait() {
+  if (thread_.joinable()) thread_.join();
+  if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+}
+
+void BackgroundWriter::submit(std::vector<File> files) {
+  wait();
+  thread_ = std::thread([this, files = std::move(files)] {
+    try {
+      for (const auto& [path, content] : files) write_file_atomic(path, content);
+    } catch (...) {
+      error_ = std::current_exception();  // read by wait() after the join
+    }
+  });
+}
+
 std::string read_text(const std::string& path) {
   // a directory opens as a stream on Linux and then reads as empty: refuse it by name
   std::error_code ec;

@@ -156,9 +156,10 @@ CaseRecord read_case_dir(const std::string& dir, std::vector<std::string>* probl
   return r;
 }
 
-void write_case_dir(const std::string& dir, const CaseRecord& r) {
-  auto put = [&](const char* file, const std::string& text) {
-    common::write_file_atomic(case_path(dir, file), text);
+std::vector<std::pair<std::string, std::string>> case_dir_files(const std::string& dir, const CaseRecord& r) {
+  std::vector<std::pair<std::string, std::string>> files;
+  auto put = [&](const char* file, std::string text) {
+    files.emplace_back(case_path(dir, file), std::move(text));
   };
   if (r.config) put(case_files::kConfig, to_toml(*r.config));
   if (r.profile) put(case_files::kProfile, profile_csv(*r.profile));
@@ -166,6 +167,11 @@ void write_case_dir(const std::string& dir, const CaseRecord& r) {
   if (r.partial_timeseries) put(case_files::kPartialTimeseries, series_csv(*r.partial_timeseries));
   if (r.status) put(case_files::kStatus, status_csv(*r.status));
   if (r.metrics) put(case_files::kMetrics, metrics_csv(*r.metrics));
+  return files;
+}
+
+void write_case_dir(const std::string& dir, const CaseRecord& r) {
+  for (const auto& [path, text] : case_dir_files(dir, r)) common::write_file_atomic(path, text);
 }
 
 void remove_case_metrics(const std::string& dir) {

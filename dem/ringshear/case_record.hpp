@@ -179,6 +179,9 @@ CaseRecord read_case_dir(const std::string& dir, std::vector<std::string>* probl
 // files of empty members are left as they are. Throws common::FileError naming the file that could not be
 // written.
 void write_case_dir(const std::string& dir, const CaseRecord& r);
+// The files write_case_dir writes, (path, text) in its order, for a caller that writes them itself (e.g.
+// with common::BackgroundWriter).
+std::vector<std::pair<std::string, std::string>> case_dir_files(const std::string& dir, const CaseRecord& r);
 
 // Removes <dir>/metrics.csv (a case that starts again must not look complete before it is) or
 // <dir>/timeseries.partial.csv (once the complete series is written); nothing when absent.

@@ -136,6 +136,24 @@ ShearOutcome run_shear(World& w, const Cell& cell, const RingShearConfig& cfg, S
   const double steps_total = gmax * h0 / (rm * std::abs(cfg.omega()) * w.dt);
   if (cfg.output.vtk_strain > 0.0) fs::create_directories(dir + "/vtk");
 
+  // the checkpoints' writes: a failed one throws (as save_checkpoint's DemError) from the next checkpoint
+  // or at the end, and every return waits for the last one (the caller may read or remove the files)
+  common::BackgroundWriter writer;
+  const auto io = [&](auto&& f) {
+    try {
+      f();
+    } catch (const common::FileError& e) {
+      throw DemError(e.what());
+    }
+  };
+  const auto submit = [&](std::vector<common::BackgroundWriter::File> files) {
+    io([&] { writer.submit(std::move(files)); });
+  };
+  const auto finish = [&] {
+    const Timer t(t_io);
+    io([&] { writer.wait(); });
+  };
+
   const double wall0 = omp_get_wtime();
   double last_progress = wall0;
   const std::int64_t steps0 = st.h.steps;
@@ -175,14 +193,19 @@ ShearOutcome run_shear(World& w, const Cell& cell, const RingShearConfig& cfg, S
       const Timer t(t_io);
       st.h.next_checkpoint += cfg.output.checkpoint_strain;
       st.h.wall_s += omp_get_wtime() - wall0;
-      save_checkpoint(ckpt, w, pack_shear_state(st));
+      // the checkpoint, then the partial series, written while the shear goes on (the fsyncs took 3-8 %
+      // of a high-rate case's time); a kill before they land resumes from the checkpoint before, to the
+      // same bits
+      std::vector<common::BackgroundWriter::File> files{{ckpt, checkpoint_bytes(w, pack_shear_state(st))}};
       st.h.wall_s -= omp_get_wtime() - wall0;
       CaseRecord partial;
       partial.partial_timeseries = st.series;
-      write_case_dir(dir, partial);
+      for (auto& f : case_dir_files(dir, partial)) files.push_back(std::move(f));
+      submit(std::move(files));
     }
     if (opt.stop_after_steps >= 0 && this_run >= opt.stop_after_steps) {
       out.end = ShearOutcome::End::stopped;
+      finish();
       st.h.wall_s += omp_get_wtime() - wall0;
       return out;
     }
@@ -208,6 +231,7 @@ ShearOutcome run_shear(World& w, const Cell& cell, const RingShearConfig& cfg, S
       if (hooks.progress) hooks.progress(b);
     }
   }
+  finish();
   st.h.wall_s += omp_get_wtime() - wall0;
   out.end = fail.empty() ? ShearOutcome::End::complete : ShearOutcome::End::failed;
   return out;
