@@ -623,13 +623,17 @@ void build_near_list(StepContext& c) {
   const Vec3* x = c.P.x.data();
   const double* radius = c.P.radius.data();
   const double margin = nb.near_skin;
+  nb.near_touching.resize(static_cast<std::size_t>(n));
+  Index* near_touching = nb.near_touching.data();
 #pragma omp parallel for schedule(static) if (n >= kParallelMin) num_threads(c.w.threads.team())
   for (Index i = 0; i < n; ++i) {
-    Index m = row_start[i];
+    Index m = row_start[i], touching = 0;
     for (Index p = row_start[i]; p < row_start[i + 1]; ++p) {
       const Index j = ps.pair_j[p];
-      const double cut = radius[i] + radius[j] + margin;
-      const bool near = (x[i] - pair_partner(c, x, j, ps.image[p])).squaredNorm() < cut * cut;
+      const double rs = radius[i] + radius[j], cut = rs + margin;
+      const double d2 = (x[i] - pair_partner(c, x, j, ps.image[p])).squaredNorm();
+      const bool near = d2 < cut * cut;
+      touching += d2 < rs * rs;
       if (near)
         near_pair[m++] = p;
       else if (ps.active[p])
@@ -637,6 +641,7 @@ void build_near_list(StepContext& c) {
       col_is_near[ps.pair_col[p]] = near;
     }
     near_count[i] = m - row_start[i];
+    near_touching[i] = touching;
   }
   const Index* col_start = nb.col_start.data();
   Index* near_col_count = nb.near_col_count.data();
@@ -650,7 +655,14 @@ void build_near_list(StepContext& c) {
   }
   nb.near_work.resize(static_cast<std::size_t>(n) + 1);
   nb.near_work[0] = 0;
-  for (Index i = 0; i < n; ++i) nb.near_work[i + 1] = nb.near_work[i] + near_count[i] + 1;
+  // a touching pair costs about 3 scanned ones (its lane's loads, the law and the stores: perf, shear)
+  for (Index i = 0; i < n; ++i)
+    nb.near_work[i + 1] = nb.near_work[i] + near_count[i] + 2 * near_touching[i] + 1;
+  nb.gather_work.resize(static_cast<std::size_t>(n) + 1);
+  nb.gather_work[0] = 0;
+  for (Index i = 0; i < n; ++i)
+    nb.gather_work[i + 1] =
+        nb.gather_work[i] + 2 + near_col_count[i] + (nb.wall_start[i + 1] - nb.wall_start[i]);
   nb.x_near_ref = c.P.x;
   nb.near_valid = true;
 }
@@ -1034,64 +1046,69 @@ bool stage_gather_integrate(StepContext& c) {
   Vec3* t = c.P.t.data();
   const ImageRotations& R = c.R;
   bool bad = false;
-#pragma omp parallel for schedule(static) reduction(||                                                 \
-                                                    : bad) if (n >= kParallelMin)                      \
-    num_threads(c.w.threads.team())                                                                    \
-        firstprivate(row_force, row_torque, col_start, near_col_count, near_col, col_load, wall_start, \
-                     wall_image, wall_force, wall_torque, inv_mass, inv_inertia, x, v, w, f, t)
-  for (Index i = 0; i < n; ++i) {
-    // gravity and the row's touching pairs, summed by the contact stage (store_batch) in slot order: the
-    // other near pairs carry no load, and adding an exact zero changes no sum (but the sign of a zero,
-    // which a gravity without a -0 component never makes)
-    Vec3 F = row_force[i];
-    Vec3 T = row_torque[i];
-    const Index k_end = col_start[i] + near_col_count[i];
-    for (Index k = col_start[i]; k < k_end; ++k) {  // in i's frame
-      const NeighbourData::ColumnLoad& l = col_load[near_col[k]];
-      F -= l.force_i;
-      T += l.torque;
-    }
-    for (Index q = wall_start[i]; q < wall_start[i + 1]; ++q) {
-      if (const int s = wall_image[q]; s != 0) {
-        F += rot(R, -s) * wall_force[q];
-        T += rot(R, -s) * wall_torque[q];
-      } else {
-        F += wall_force[q];
-        T += wall_torque[q];
+  const Index* gather_work = c.nb.gather_work.data();
+  // split by gather_work, not by count: after the sort by cell the low slots are the bottom of the
+  // specimen, and in a deposit only they carry contacts (perf: one thread waited 12 % of the time)
+#pragma omp parallel reduction(||                                                                  \
+                               : bad) if (n >= kParallelMin) num_threads(c.w.threads.team())       \
+    firstprivate(row_force, row_torque, col_start, near_col_count, near_col, col_load, wall_start, \
+                 wall_image, wall_force, wall_torque, inv_mass, inv_inertia, x, v, w, f, t)
+  {
+    const auto [first, last] = balanced_range(gather_work, n, omp_get_thread_num(), omp_get_num_threads());
+    for (Index i = first; i < last; ++i) {
+      // gravity and the row's touching pairs, summed by the contact stage (store_batch) in slot order: the
+      // other near pairs carry no load, and adding an exact zero changes no sum (but the sign of a zero,
+      // which a gravity without a -0 component never makes)
+      Vec3 F = row_force[i];
+      Vec3 T = row_torque[i];
+      const Index k_end = col_start[i] + near_col_count[i];
+      for (Index k = col_start[i]; k < k_end; ++k) {  // in i's frame
+        const NeighbourData::ColumnLoad& l = col_load[near_col[k]];
+        F -= l.force_i;
+        T += l.torque;
       }
-    }
-    f[i] = F;
-    t[i] = T;
-    Vec3 xi = x[i], vi = v[i], wi = w[i];
-    if (alpha > 0.0) {
-      // Local damping F_d = -alpha |F| sign(v) per component. v is taken at time t, estimated as
-      // v(t - dt/2) + F dt / 2m (as YADE's NewtonIntegrator): with the lagged half-step velocity
-      // alone, a particle whose velocity flips sign within a step is pushed along its new velocity,
-      // and a resting bed never settles.
-      const Vec3 vt = vi + (0.5 * dt * inv_mass[i]) * F;
-      const Vec3 wt = wi + (0.5 * dt * inv_inertia[i]) * T;
-      // sign(F v) as (F v > 0) - (F v < 0), without a branch: the sign is random in a settling bed, and
-      // the branches of a ?: chain mispredicted (perf: the gather was 42 % of the preparation after the
-      // deposit). The same values: +1, -1, and +0 for a zero or a NaN product.
-      for (int a = 0; a < 3; ++a) {
-        const double fv = F[a] * vt[a], tw = T[a] * wt[a];
-        const int sf = static_cast<int>(fv > 0.0) - static_cast<int>(fv < 0.0);
-        const int st = static_cast<int>(tw > 0.0) - static_cast<int>(tw < 0.0);
-        F[a] *= 1.0 - alpha * static_cast<double>(sf);
-        T[a] *= 1.0 - alpha * static_cast<double>(st);
+      for (Index q = wall_start[i]; q < wall_start[i + 1]; ++q) {
+        if (const int s = wall_image[q]; s != 0) {
+          F += rot(R, -s) * wall_force[q];
+          T += rot(R, -s) * wall_torque[q];
+        } else {
+          F += wall_force[q];
+          T += wall_torque[q];
+        }
       }
+      f[i] = F;
+      t[i] = T;
+      Vec3 xi = x[i], vi = v[i], wi = w[i];
+      if (alpha > 0.0) {
+        // Local damping F_d = -alpha |F| sign(v) per component. v is taken at time t, estimated as
+        // v(t - dt/2) + F dt / 2m (as YADE's NewtonIntegrator): with the lagged half-step velocity
+        // alone, a particle whose velocity flips sign within a step is pushed along its new velocity,
+        // and a resting bed never settles.
+        const Vec3 vt = vi + (0.5 * dt * inv_mass[i]) * F;
+        const Vec3 wt = wi + (0.5 * dt * inv_inertia[i]) * T;
+        // sign(F v) as (F v > 0) - (F v < 0), without a branch: the sign is random in a settling bed, and
+        // the branches of a ?: chain mispredicted (perf: the gather was 42 % of the preparation after the
+        // deposit). The same values: +1, -1, and +0 for a zero or a NaN product.
+        for (int a = 0; a < 3; ++a) {
+          const double fv = F[a] * vt[a], tw = T[a] * wt[a];
+          const int sf = static_cast<int>(fv > 0.0) - static_cast<int>(fv < 0.0);
+          const int st = static_cast<int>(tw > 0.0) - static_cast<int>(tw < 0.0);
+          F[a] *= 1.0 - alpha * static_cast<double>(sf);
+          T[a] *= 1.0 - alpha * static_cast<double>(st);
+        }
+      }
+      if (move) {
+        vi += (dt * inv_mass[i]) * F;
+        wi += (dt * inv_inertia[i]) * T;
+        xi += dt * vi;
+        x[i] = xi;
+        v[i] = vi;
+        w[i] = wi;
+      }
+      // finite without a branch per component: a - a is 0 for a finite a, NaN for an infinity or a NaN
+      const Vec3 z = (xi - xi) + (vi - vi) + (wi - wi);
+      bad |= !(z.x() + z.y() + z.z() == 0.0);
     }
-    if (move) {
-      vi += (dt * inv_mass[i]) * F;
-      wi += (dt * inv_inertia[i]) * T;
-      xi += dt * vi;
-      x[i] = xi;
-      v[i] = vi;
-      w[i] = wi;
-    }
-    // finite without a branch per component: a - a is 0 for a finite a, NaN for an infinity or a NaN
-    const Vec3 z = (xi - xi) + (vi - vi) + (wi - wi);
-    bad |= !(z.x() + z.y() + z.z() == 0.0);
   }
   return bad;
 }

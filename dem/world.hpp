@@ -106,8 +106,13 @@ struct NeighbourData {
   std::vector<Index> near_pair;   // (P)
   // and column j's near column slots, ascending: near_col[col_start[j] .. col_start[j] + near_col_count[j])
   // the work of each row's share of the contact stage, cumulated: near_work[i] = sum over rows k < i of
-  // (near_count[k] + 1); (n + 1) entries. The stage splits the rows into contiguous ranges of equal work.
+  // (near_count[k] + 2 near_touching[k] + 1), near_touching[k] the pairs of row k touching at the build;
+  // (n + 1) entries. The stage splits the rows into contiguous ranges of equal work.
   std::vector<Index> near_work;
+  std::vector<Index> near_touching;  // (n) scratch of the build: each row's touching pairs then
+  // the same for the gather: per particle 2 (its integration) + its near column slots + its wall
+  // candidates, cumulated ((n + 1) entries; built with the near list)
+  std::vector<Index> gather_work;
   std::vector<Index> near_col_count;      // (n)
   std::vector<Index> near_col;            // (P)
   std::vector<std::uint8_t> col_is_near;  // (P, column order) scratch of the build
