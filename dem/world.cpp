@@ -64,10 +64,28 @@ struct Keyed {
   std::int8_t image;  // the pair's (or wall contact's) periodic image shift when it was stored
 };
 
-const Keyed* find_history(const std::vector<Keyed>& v, std::uint64_t key) {
-  auto it =
-      std::lower_bound(v.begin(), v.end(), key, [](const Keyed& k, std::uint64_t x) { return k.key < x; });
-  return (it != v.end() && it->key == key) ? &*it : nullptr;
+// Histories sorted by key, with the start of each key's high half (a persistent particle id: the lower id
+// of a pair, the ball of a wall contact) in `start`, so that a lookup scans the few histories of one id
+// instead of a binary search over all of them (which was 1.5 % of a shear step, cache miss by cache miss).
+struct KeyedIndex {
+  std::vector<Keyed> v;
+  std::vector<Index> start;  // (max id + 2)
+  void sort_and_index(Index max_id) {
+    std::sort(v.begin(), v.end(), [](const Keyed& a, const Keyed& b) { return a.key < b.key; });
+    start.assign(static_cast<std::size_t>(max_id) + 2, 0);
+    for (const Keyed& k : v) ++start[static_cast<std::size_t>(k.key >> 32) + 1];
+    for (std::size_t id = 0; id + 1 < start.size(); ++id) start[id + 1] += start[id];
+  }
+  bool empty() const { return v.empty(); }
+};
+
+// The first history with this key (as std::lower_bound finds it), or none.
+const Keyed* find_history(const KeyedIndex& x, std::uint64_t key) {
+  const auto id = static_cast<std::size_t>(key >> 32);
+  if (id + 1 >= x.start.size()) return nullptr;
+  for (Index m = x.start[id]; m < x.start[id + 1]; ++m)
+    if (x.v[static_cast<std::size_t>(m)].key == key) return &x.v[static_cast<std::size_t>(m)];
+  return nullptr;
 }
 
 // The history as seen from the body with persistent id `body_i_id`.
@@ -177,7 +195,7 @@ namespace {
 // Contact histories of the active contacts of the old lists, keyed by persistent ids and sorted by key
 // (also after invalidate_neighbours: the lists of the last step are still consistent with it).
 struct OldHistories {
-  std::vector<Keyed> pairs, walls;
+  KeyedIndex pairs, walls;
   bool empty() const { return pairs.empty() && walls.empty(); }
 };
 
@@ -193,16 +211,17 @@ OldHistories histories_by_key(const World& w) {
     for (Index i = 0; i < n; ++i) {
       for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p)
         if (nb.pair_active[p])
-          old.pairs.push_back({pair_key(P.id[i], P.id[nb.pair_j[p]]), nb.pair_hist[p], P.id[i],
-                               pimg ? nb.pair_image[p] : std::int8_t{0}});
+          old.pairs.v.push_back({pair_key(P.id[i], P.id[nb.pair_j[p]]), nb.pair_hist[p], P.id[i],
+                                 pimg ? nb.pair_image[p] : std::int8_t{0}});
       for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q)
         if (nb.wall_active[q])
-          old.walls.push_back({wall_key(P.id[i], nb.wall_id[q]), nb.wall_hist[q], P.id[i],
-                               wimg ? nb.wall_image[q] : std::int8_t{0}});
+          old.walls.v.push_back({wall_key(P.id[i], nb.wall_id[q]), nb.wall_hist[q], P.id[i],
+                                 wimg ? nb.wall_image[q] : std::int8_t{0}});
     }
-    auto by_key = [](const Keyed& a, const Keyed& b) { return a.key < b.key; };
-    std::sort(old.pairs.begin(), old.pairs.end(), by_key);
-    std::sort(old.walls.begin(), old.walls.end(), by_key);
+    Index max_id = 0;
+    for (Index i = 0; i < n; ++i) max_id = std::max(max_id, P.id[i]);
+    old.pairs.sort_and_index(max_id);
+    old.walls.sort_and_index(max_id);
   }
   return old;
 }
