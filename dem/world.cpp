@@ -403,32 +403,37 @@ void build_pair_list(World& w, const CellGrid& g) {
           }
         }
   };
+  // One pass over the cells: each thread takes a contiguous range of rows and keeps its rows' pairs, each
+  // row sorted (a fixed order, independent of the cell traversal), until the row starts are known; then it
+  // copies them into place. (Counting first and finding them again visited every cell twice.)
   nb.row_start.assign(n + 1, 0);
-#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin) num_threads(w.threads.team())
-  for (Index i = 0; i < n; ++i) {
-    Index c = 0;
-    for_each_neighbour(i, [&](Index, std::int8_t) { ++c; });
-    nb.row_start[i + 1] = c;
-  }
-  for (Index i = 0; i < n; ++i) nb.row_start[i + 1] += nb.row_start[i];
-  nb.pair_j.resize(nb.row_start[n]);
-  nb.pair_image.assign(nb.row_start[n], 0);
-  const bool periodic = w.periodic.enabled;
-#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin) num_threads(w.threads.team())
-  for (Index i = 0; i < n; ++i) {
-    Index p = nb.row_start[i];
-    if (!periodic) {
-      for_each_neighbour(i, [&](Index j, std::int8_t) { nb.pair_j[p++] = j; });
-      // fixed order within a row, independent of the cell traversal
-      std::sort(nb.pair_j.begin() + nb.row_start[i], nb.pair_j.begin() + nb.row_start[i + 1]);
-    } else {
-      std::vector<std::pair<Index, std::int8_t>> row;  // (j, image), in a fixed order
-      for_each_neighbour(i, [&](Index j, std::int8_t s) { row.emplace_back(j, s); });
-      std::sort(row.begin(), row.end());
-      for (const auto& [j, s] : row) {
-        nb.pair_image[p] = s;
-        nb.pair_j[p++] = j;
-      }
+  const int team = n >= kParallelMin ? w.threads.team() : 1;
+  std::vector<std::vector<std::pair<Index, std::int8_t>>> found(static_cast<std::size_t>(team));
+#pragma omp parallel if (n >= kParallelMin) num_threads(team)
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    const Index a = static_cast<Index>(static_cast<std::int64_t>(n) * t / nt);
+    const Index b = static_cast<Index>(static_cast<std::int64_t>(n) * (t + 1) / nt);
+    auto& buf = found[static_cast<std::size_t>(t)];
+    for (Index i = a; i < b; ++i) {
+      const std::size_t row0 = buf.size();
+      for_each_neighbour(i, [&](Index j, std::int8_t s) { buf.emplace_back(j, s); });
+      std::sort(buf.begin() + static_cast<std::ptrdiff_t>(row0), buf.end());
+      nb.row_start[i + 1] = static_cast<Index>(buf.size() - row0);
+    }
+#pragma omp barrier
+#pragma omp single
+    for (Index i = 0; i < n; ++i) nb.row_start[i + 1] += nb.row_start[i];
+      // (the single's implied barrier: the row starts are complete here)
+#pragma omp single
+    {
+      nb.pair_j.resize(nb.row_start[n]);
+      nb.pair_image.assign(nb.row_start[n], 0);
+    }
+    Index p = nb.row_start[a];
+    for (const auto& [j, s] : buf) {
+      nb.pair_image[p] = s;
+      nb.pair_j[p++] = j;
     }
   }
 }
