@@ -194,6 +194,13 @@ namespace {
 
 // Contact histories of the active contacts of the old lists, keyed by persistent ids and sorted by key
 // (also after invalidate_neighbours: the lists of the last step are still consistent with it).
+// The largest persistent id (0 without particles): the size of the tables indexed by id.
+Index max_id(const Particles& P) {
+  Index m = 0;
+  for (Index i = 0; i < P.size(); ++i) m = std::max(m, P.id[i]);
+  return m;
+}
+
 struct OldHistories {
   KeyedIndex pairs, walls;
   bool empty() const { return pairs.empty() && walls.empty(); }
@@ -218,10 +225,8 @@ OldHistories histories_by_key(const World& w) {
           old.walls.v.push_back({wall_key(P.id[i], nb.wall_id[q]), nb.wall_hist[q], P.id[i],
                                  wimg ? nb.wall_image[q] : std::int8_t{0}});
     }
-    Index max_id = 0;
-    for (Index i = 0; i < n; ++i) max_id = std::max(max_id, P.id[i]);
-    old.pairs.sort_and_index(max_id);
-    old.walls.sort_and_index(max_id);
+    old.pairs.sort_and_index(max_id(P));
+    old.walls.sort_and_index(max_id(P));
   }
   return old;
 }
@@ -233,9 +238,7 @@ std::vector<std::int8_t> wrap_into_sector(World& w, const ImageRotations& R) {
   if (!per.enabled) return {};
   Particles& P = w.particles;
   const Index n = P.size();
-  Index max_id = 0;
-  for (Index i = 0; i < n; ++i) max_id = std::max(max_id, P.id[i]);
-  std::vector<std::int8_t> wrap_of_id(static_cast<std::size_t>(max_id) + 1, 0);
+  std::vector<std::int8_t> wrap_of_id(static_cast<std::size_t>(max_id(P)) + 1, 0);
   for (Index i = 0; i < n; ++i) {
     const int k = per.wrap_shift(P.x[i]);
     if (k == 0) continue;
@@ -423,10 +426,8 @@ void build_pair_list(World& w, const CellGrid& g) {
     }
 #pragma omp barrier
 #pragma omp single
-    for (Index i = 0; i < n; ++i) nb.row_start[i + 1] += nb.row_start[i];
-      // (the single's implied barrier: the row starts are complete here)
-#pragma omp single
-    {
+    {  // (its implied barrier: the row starts and the lists' sizes are complete after it)
+      for (Index i = 0; i < n; ++i) nb.row_start[i + 1] += nb.row_start[i];
       nb.pair_j.resize(nb.row_start[n]);
       nb.pair_image.assign(nb.row_start[n], 0);
     }
