@@ -122,14 +122,16 @@ void set_wall_angle(Wall& w, double angle);
 namespace detail {
 
 // Contact in the wall's reference frame: x0 is the ball centre mapped back to the reference pose.
-inline std::optional<WallContact> contact_ref(const PlaneWall& s, const Vec3& x, double r, double margin) {
+[[gnu::always_inline]] inline std::optional<WallContact> contact_ref(const PlaneWall& s, const Vec3& x,
+                                                                     double r, double margin) {
   const double dist = (x - s.point).dot(s.normal);
   const double delta = r - dist;
   if (delta <= -margin || dist < -r) return std::nullopt;
   return WallContact{s.normal, delta, x - dist * s.normal};
 }
 
-inline std::optional<WallContact> contact_ref(const AnnularPlate& s, const Vec3& x, double r, double margin) {
+[[gnu::always_inline]] inline std::optional<WallContact> contact_ref(const AnnularPlate& s, const Vec3& x,
+                                                                     double r, double margin) {
   const Vec3 rel = x - s.center;
   const double h = rel.dot(s.normal);
   if (std::abs(h) >= r + margin) return std::nullopt;
@@ -151,7 +153,8 @@ inline std::optional<WallContact> contact_ref(const AnnularPlate& s, const Vec3&
   return WallContact{n, delta, q};
 }
 
-inline std::optional<WallContact> contact_ref(const CylinderWall& s, const Vec3& x, double r, double margin) {
+[[gnu::always_inline]] inline std::optional<WallContact> contact_ref(const CylinderWall& s, const Vec3& x,
+                                                                     double r, double margin) {
   const Vec3 rel = x - s.base;
   const double a = rel.dot(s.axis);
   const Vec3 radial = rel - a * s.axis;
@@ -174,7 +177,8 @@ inline std::optional<WallContact> contact_ref(const CylinderWall& s, const Vec3&
   return WallContact{d / dist, delta, q};
 }
 
-inline std::optional<WallContact> contact_ref(const BoxWall& s, const Vec3& x, double r, double margin) {
+[[gnu::always_inline]] inline std::optional<WallContact> contact_ref(const BoxWall& s, const Vec3& x,
+                                                                     double r, double margin) {
   const Vec3 p = s.axes.transpose() * (x - s.center);
   const double reach = r + margin;
   if (std::abs(p.x()) >= s.half.x() + reach || std::abs(p.y()) >= s.half.y() + reach ||
@@ -210,8 +214,9 @@ inline std::optional<WallContact> contact_ref(const BoxWall& s, const Vec3& x, d
 // The contact with a wall whose shape the caller knows (the walls stage dispatches on the shape once per
 // wall, not once per candidate): wall_contact() without the std::visit, the same arithmetic.
 template <class Shape>
-inline std::optional<WallContact> shape_contact(const Shape& s, const Wall& w, const WallPose& pose,
-                                                const Vec3& x, double r, double margin = 0.0) {
+[[gnu::always_inline]] inline std::optional<WallContact> shape_contact(const Shape& s, const Wall& w,
+                                                                       const WallPose& pose, const Vec3& x,
+                                                                       double r, double margin = 0.0) {
   Vec3 x0;
   if (pose.moved) {
     x0 = w.motion.axis_point + pose.rotation.transpose() * (x - pose.axis_point);
