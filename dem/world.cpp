@@ -887,6 +887,14 @@ void build_wall_groups(StepContext& c, Index nblk, std::size_t nw) {
   std::vector<Index> next(nb.wall_group_start.begin(), nb.wall_group_start.end() - 1);
   nb.wall_group_slot.resize(nq);
   for (std::size_t q = 0; q < nq; ++q) nb.wall_group_slot[next[group(q)]++] = static_cast<Index>(q);
+  // each block's work, cumulated: its candidates, and 16 for the block itself (the reset and lookups of its
+  // walls' groups; a guess that only matters for blocks with few candidates)
+  nb.wall_block_work.resize(static_cast<std::size_t>(nblk) + 1);
+  nb.wall_block_work[0] = 0;
+  for (Index blk = 0; blk < nblk; ++blk)
+    nb.wall_block_work[blk + 1] = nb.wall_block_work[blk] + 16 +
+                                  (nb.wall_group_start[static_cast<std::size_t>(blk + 1) * nw] -
+                                   nb.wall_group_start[static_cast<std::size_t>(blk) * nw]);
   nb.wall_groups_valid = true;
 }
 
@@ -916,8 +924,11 @@ void stage_walls(StepContext& c) {
   auto& pose = nb.wall_pose;
   pose.resize(nw);
   for (std::size_t k = 0; k < nw; ++k) pose[k] = wall_pose(walls[k]);
-    // dynamic over the blocks: their work is uneven (most candidates are near the platens); a block's
-    // partial loads are its own whichever thread sums them
+    // each thread one contiguous range of blocks, of about equal candidates (most are near the platens):
+    // the balls the thread integrated in the last gather, and the candidate slots it wrote in the last
+    // walls stage, stay in its cache. Taken dynamically, a block changed threads at random from step to
+    // step, and on this VM (at times: its two vCPUs seem not to share a cache then) the walls stage ran
+    // 1.23x faster on 2 threads than on 1. A block's partial loads are its own whichever thread sums them.
 #pragma omp parallel if (n >= kParallelMin) num_threads(c.w.threads.team())
   {
     // the touching candidates go through the law in batches (contact_batch.hpp, contact_force()'s bits);
@@ -938,8 +949,9 @@ void stage_walls(StepContext& c) {
     const Vec3* const w = P.w.data();
     const double* const radius = P.radius.data();
     const double* const mass = P.mass.data();
-#pragma omp for schedule(dynamic, 1) nowait
-    for (Index blk = 0; blk < nblk; ++blk) {
+    const auto [blk_first, blk_last] =
+        balanced_range(nb.wall_block_work.data(), nblk, omp_get_thread_num(), omp_get_num_threads());
+    for (Index blk = blk_first; blk < blk_last; ++blk) {
       NeighbourData::WallLoad* L = &part[static_cast<std::size_t>(blk) * nw];
       for (std::size_t k = 0; k < nw; ++k) L[k] = NeighbourData::WallLoad{};
       const auto flush = [&] {

@@ -99,6 +99,7 @@ struct NeighbourData {
   std::vector<Index> wall_group_start;  // (blocks * walls + 1)
   std::vector<Index> wall_group_slot;   // (Q)
   std::vector<Index> wall_ball;         // (Q)
+  std::vector<Index> wall_block_work;   // (blocks + 1) cumulative work of the blocks, for the threads' split
   bool wall_groups_valid = false;
   // the near list (NeighbourSettings::near_skin): row i's near pair slots, ascending, are
   // near_pair[row_start[i] .. row_start[i] + near_count[i]); not part of a checkpoint (rebuilt on demand)
