@@ -887,14 +887,12 @@ void build_wall_groups(StepContext& c, Index nblk, std::size_t nw) {
   std::vector<Index> next(nb.wall_group_start.begin(), nb.wall_group_start.end() - 1);
   nb.wall_group_slot.resize(nq);
   for (std::size_t q = 0; q < nq; ++q) nb.wall_group_slot[next[group(q)]++] = static_cast<Index>(q);
-  // each block's work, cumulated: its candidates, and 16 for the block itself (the reset and lookups of its
-  // walls' groups; a guess that only matters for blocks with few candidates)
+  // the blocks' work, cumulated: the candidates before block b (the start of its first group), and 16 per
+  // block for the block itself (the reset and lookups of its walls' groups; a guess that only matters for
+  // blocks with few candidates)
   nb.wall_block_work.resize(static_cast<std::size_t>(nblk) + 1);
-  nb.wall_block_work[0] = 0;
-  for (Index blk = 0; blk < nblk; ++blk)
-    nb.wall_block_work[blk + 1] = nb.wall_block_work[blk] + 16 +
-                                  (nb.wall_group_start[static_cast<std::size_t>(blk + 1) * nw] -
-                                   nb.wall_group_start[static_cast<std::size_t>(blk) * nw]);
+  for (Index blk = 0; blk <= nblk; ++blk)
+    nb.wall_block_work[blk] = nb.wall_group_start[static_cast<std::size_t>(blk) * nw] + 16 * blk;
   nb.wall_groups_valid = true;
 }
 
