@@ -644,7 +644,7 @@ void build_near_list(StepContext& c) {
   const PairSlots ps(nb);
   const Index* row_start = nb.row_start.data();
   Index* near_count = nb.near_count.data();
-  Index* near_pair = nb.near_pair.data();
+  NeighbourData::NearPair* near_pair = nb.near_pair.data();
   const Vec3* x = c.P.x.data();
   const double* radius = c.P.radius.data();
   const double margin = nb.near_skin;
@@ -660,7 +660,7 @@ void build_near_list(StepContext& c) {
       const bool near = d2 < cut * cut;
       touching += d2 < rs * rs;
       if (near)
-        near_pair[m++] = p;
+        near_pair[m++] = {p, j, ps.pair_col[p], ps.image[p]};
       else if (ps.active[p])
         open_pair(ps, p);
       col_is_near[ps.pair_col[p]] = near;
@@ -700,7 +700,7 @@ void stage_neighbours(StepContext& c) {
 
 // The bodies of a batch's lanes (filled by the scan), for the second pass that loads their state.
 struct BatchBodies {
-  Index i[PairBatch::B], j[PairBatch::B];
+  Index i[PairBatch::B], j[PairBatch::B], col[PairBatch::B];  // col: the pair's column slot
   int image[PairBatch::B];  // (not a byte: a byte store may alias anything, and the scan reloads its arrays)
 };
 
@@ -713,7 +713,6 @@ void store_batch(const StepContext& c, const PairSlots& ps, const BatchBodies& b
   Vec3* force = ps.force;
   Vec3* torque_i = ps.torque_i;
   NeighbourData::ColumnLoad* col_load = ps.col_load;
-  const Index* pair_col = ps.pair_col;
   Vec3* row_force = c.nb.row_force.data();
   Vec3* row_torque = c.nb.row_torque.data();
   for (int k = 0; k < b.count; ++k) {
@@ -729,7 +728,7 @@ void store_batch(const StepContext& c, const PairSlots& ps, const BatchBodies& b
     // row i's sums, in slot order (a batch's lanes are in scan order, and row i's follow its start)
     row_force[bodies.i[k]] += f;
     row_torque[bodies.i[k]] += ti;
-    NeighbourData::ColumnLoad& col = col_load[pair_col[p]];
+    NeighbourData::ColumnLoad& col = col_load[bodies.col[k]];
     if (const int s = bodies.image[k]; s != 0) {
       col.force_i = rot(c.R, -s) * f;
       col.torque = rot(c.R, -s) * tj;
@@ -787,7 +786,7 @@ void stage_contact_forces(StepContext& c) {
   const PairSlots ps(c.nb);
   const Index* row_start = c.nb.row_start.data();
   const Index* near_count = c.nb.near_count.data();
-  const Index* near_pair = c.nb.near_pair.data();
+  const NeighbourData::NearPair* near_pair = c.nb.near_pair.data();
   const Index* near_work = c.nb.near_work.data();
   const Vec3* x = c.P.x.data();
   const Vec3* v = c.P.v.data();
@@ -805,9 +804,6 @@ void stage_contact_forces(StepContext& c) {
 #pragma omp parallel if (n >= kParallelMin) num_threads(c.w.threads.team()) \
     firstprivate(row_start, near_count, near_pair, near_work, x, v, w, radius, mass, row_force, row_torque)
   {
-    const Index* const pair_j = ps.pair_j;
-    const std::int8_t* const image = ps.image;
-    const Index* const pair_col = ps.pair_col;
     const std::uint8_t* const active = ps.active;
     const NeighbourData::ColumnLoad* const col_load = ps.col_load;
     PairBatch b;
@@ -830,14 +826,14 @@ void stage_contact_forces(StepContext& c) {
       row_torque[i] = Vec3::Zero();
       const Index m_end = row_start[i] + near_count[i];
       for (Index m = row_start[i]; m < m_end; ++m) {
-        const Index p = near_pair[m];
-        const Index j = pair_j[p];
-        const int s = image[p];
+        const NeighbourData::NearPair e = near_pair[m];
+        const Index p = e.slot, j = e.j;
+        const int s = e.image;
         // the lane's later loads and stores, requested now: j's velocity and spin (load_batch_state) and
         // the pair's column slot (store_batch) are far from i's in memory
         __builtin_prefetch(&v[j]);
         __builtin_prefetch(&w[j]);
-        __builtin_prefetch(&col_load[pair_col[p]], 1);
+        __builtin_prefetch(&col_load[e.col], 1);
         const Vec3 d = xi - pair_partner(c, x, j, s);
         const double rj = radius[j];
         const double rs = ri + rj;
@@ -850,6 +846,7 @@ void stage_contact_forces(StepContext& c) {
         b.rj[k] = rj;
         bodies.i[k] = i;
         bodies.j[k] = j;
+        bodies.col[k] = e.col;
         bodies.image[k] = s;
         count = k + static_cast<int>(touching);
         if (!touching & (active[p] != 0)) open_pair(ps, p);  // the contact has just opened

@@ -101,10 +101,18 @@ struct NeighbourData {
   std::vector<Index> wall_ball;         // (Q)
   std::vector<Index> wall_block_work;   // (blocks + 1) cumulative work of the blocks, for the threads' split
   bool wall_groups_valid = false;
-  // the near list (NeighbourSettings::near_skin): row i's near pair slots, ascending, are
-  // near_pair[row_start[i] .. row_start[i] + near_count[i]); not part of a checkpoint (rebuilt on demand)
-  std::vector<Index> near_count;  // (n)
-  std::vector<Index> near_pair;   // (P)
+  // the near list (NeighbourSettings::near_skin): row i's near pairs, in ascending slot order, are
+  // near_pair[row_start[i] .. row_start[i] + near_count[i]); not part of a checkpoint (rebuilt on demand).
+  // Each entry packs what the contact stage's scan reads of its pair slot, so that the scan reads one
+  // stream instead of four arrays indexed by the slot
+  struct NearPair {
+    Index slot;   // pair slot p
+    Index j;      // pair_j[p]
+    Index col;    // pair_col[p]
+    Index image;  // pair_image[p]
+  };
+  std::vector<Index> near_count;    // (n)
+  std::vector<NearPair> near_pair;  // (P)
   // and column j's near column slots, ascending: near_col[col_start[j] .. col_start[j] + near_col_count[j])
   // the work of each row's share of the contact stage, cumulated: near_work[i] = sum over rows k < i of
   // (near_count[k] + 2 near_touching[k] + 1), near_touching[k] the pairs of row k touching at the build;
