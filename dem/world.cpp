@@ -699,9 +699,10 @@ void stage_neighbours(StepContext& c) {
 }
 
 // The bodies of a batch's lanes (filled by the scan), for the second pass that loads their state.
+// Each lane's near-list entry is copied whole (one 16-byte store in the scan instead of one per field).
 struct BatchBodies {
-  Index i[PairBatch::B], j[PairBatch::B], col[PairBatch::B];  // col: the pair's column slot
-  int image[PairBatch::B];  // (not a byte: a byte store may alias anything, and the scan reloads its arrays)
+  NeighbourData::NearPair pair[PairBatch::B];  // the pair's slot, body j, column slot and image
+  Index i[PairBatch::B];
 };
 
 // Writes a batch's results to the pair slots it was filled from, and the loads on body j to its column
@@ -716,7 +717,7 @@ void store_batch(const StepContext& c, const PairSlots& ps, const BatchBodies& b
   Vec3* row_force = c.nb.row_force.data();
   Vec3* row_torque = c.nb.row_torque.data();
   for (int k = 0; k < b.count; ++k) {
-    const Index p = b.slot[k];
+    const Index p = bodies.pair[k].slot;
     active[p] = 1;
     hist[p].fs = Vec3(b.fsx[k], b.fsy[k], b.fsz[k]);
     hist[p].mr = Vec3(b.mrx[k], b.mry[k], b.mrz[k]);
@@ -728,8 +729,8 @@ void store_batch(const StepContext& c, const PairSlots& ps, const BatchBodies& b
     // row i's sums, in slot order (a batch's lanes are in scan order, and row i's follow its start)
     row_force[bodies.i[k]] += f;
     row_torque[bodies.i[k]] += ti;
-    NeighbourData::ColumnLoad& col = col_load[bodies.col[k]];
-    if (const int s = bodies.image[k]; s != 0) {
+    NeighbourData::ColumnLoad& col = col_load[bodies.pair[k].col];
+    if (const int s = bodies.pair[k].image; s != 0) {
       col.force_i = rot(c.R, -s) * f;
       col.torque = rot(c.R, -s) * tj;
     } else {
@@ -754,16 +755,24 @@ void load_batch_state(const StepContext& c, const PairSlots& ps, const BatchBodi
   const double* radius = c.P.radius.data();
   const double* mass = c.P.mass.data();
   for (int k = 0; k < b.count; ++k) {
-    const Index i = bodies.i[k], j = bodies.j[k];
-    const int s = bodies.image[k];
+    const Index i = bodies.i[k], j = bodies.pair[k].j;
+    const int s = bodies.pair[k].image;
     b.ri[k] = radius[i];
     b.mi[k] = mass[i];
     b.mj[k] = mass[j];
     set_lane(b.vix, b.viy, b.viz, k, v[i]);
     set_lane(b.wix, b.wiy, b.wiz, k, w[i]);
-    set_lane(b.vjx, b.vjy, b.vjz, k, s == 0 ? v[j] : Vec3(rot(c.R, s) * v[j]));
-    set_lane(b.wjx, b.wjy, b.wjz, k, s == 0 ? w[j] : Vec3(rot(c.R, s) * w[j]));
-    const ContactHistory& h = ps.hist[b.slot[k]];
+    // (a branch, not a ?: between v[j] and a rotated copy: the copy went through the stack, and its
+    // halves were read back before the store had landed)
+    if (s == 0) {
+      set_lane(b.vjx, b.vjy, b.vjz, k, v[j]);
+      set_lane(b.wjx, b.wjy, b.wjz, k, w[j]);
+    } else {
+      const Mat3& r = rot(c.R, s);
+      set_lane(b.vjx, b.vjy, b.vjz, k, Vec3(r * v[j]));
+      set_lane(b.wjx, b.wjy, b.wjz, k, Vec3(r * w[j]));
+    }
+    const ContactHistory& h = ps.hist[bodies.pair[k].slot];
     set_lane(b.fsx, b.fsy, b.fsz, k, h.fs);
     set_lane(b.mrx, b.mry, b.mrz, k, h.mr);
   }
@@ -789,8 +798,6 @@ void stage_contact_forces(StepContext& c) {
   const NeighbourData::NearPair* near_pair = c.nb.near_pair.data();
   const Index* near_work = c.nb.near_work.data();
   const Vec3* x = c.P.x.data();
-  const Vec3* v = c.P.v.data();
-  const Vec3* w = c.P.w.data();
   const double* radius = c.P.radius.data();
   const double* mass = c.P.mass.data();
   const Vec3 g = c.w.gravity;
@@ -802,7 +809,7 @@ void stage_contact_forces(StepContext& c) {
   // reach the region through memory, and every store to a lane made the compiler reload them (perf: the
   // loop carried the lane count through a store and a load, and reloaded five pointers per pair).
 #pragma omp parallel if (n >= kParallelMin) num_threads(c.w.threads.team()) \
-    firstprivate(row_start, near_count, near_pair, near_work, x, v, w, radius, mass, row_force, row_torque)
+    firstprivate(row_start, near_count, near_pair, near_work, x, radius, mass, row_force, row_torque)
   {
     const std::uint8_t* const active = ps.active;
     const NeighbourData::ColumnLoad* const col_load = ps.col_load;
@@ -829,10 +836,9 @@ void stage_contact_forces(StepContext& c) {
         const NeighbourData::NearPair e = near_pair[m];
         const Index p = e.slot, j = e.j;
         const int s = e.image;
-        // the lane's later loads and stores, requested now: j's velocity and spin (load_batch_state) and
-        // the pair's column slot (store_batch) are far from i's in memory
-        __builtin_prefetch(&v[j]);
-        __builtin_prefetch(&w[j]);
+        // the lane's column slot (store_batch), requested now: it is far from i's in memory. (j's velocity
+        // and spin, prefetched here too until 2f100ec, are in the L2 cache anyway: without their requests
+        // the contact stage is 1 % faster.)
         __builtin_prefetch(&col_load[e.col], 1);
         const Vec3 d = xi - pair_partner(c, x, j, s);
         const double rj = radius[j];
@@ -840,14 +846,11 @@ void stage_contact_forces(StepContext& c) {
         const double dist2 = d.squaredNorm();
         const bool touching = !(dist2 >= rs * rs);
         const int k = count;
-        b.slot[k] = p;
         set_lane(b.dx, b.dy, b.dz, k, d);
         b.dist2[k] = dist2;
         b.rj[k] = rj;
+        bodies.pair[k] = e;
         bodies.i[k] = i;
-        bodies.j[k] = j;
-        bodies.col[k] = e.col;
-        bodies.image[k] = s;
         count = k + static_cast<int>(touching);
         if (!touching & (active[p] != 0)) open_pair(ps, p);  // the contact has just opened
         if (count == PairBatch::B) flush();
