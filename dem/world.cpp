@@ -9,6 +9,7 @@
 
 #include "dem/contact_batch.hpp"
 #include "dem/hash.hpp"
+#include "dem/leapfrog.hpp"
 
 namespace dem {
 
@@ -1090,59 +1091,43 @@ bool stage_gather_integrate(StepContext& c) {
                  wall_image, wall_force, wall_torque, inv_mass, inv_inertia, x, v, w, f, t)
   {
     const auto [first, last] = balanced_range(gather_work, n, omp_get_thread_num(), omp_get_num_threads());
-    for (Index i = first; i < last; ++i) {
-      // gravity and the row's touching pairs, summed by the contact stage (store_batch) in slot order: the
-      // other near pairs carry no load, and adding an exact zero changes no sum (but the sign of a zero,
-      // which a gravity without a -0 component never makes)
-      Vec3 F = row_force[i];
-      Vec3 T = row_torque[i];
-      const Index k_end = col_start[i] + near_col_count[i];
-      for (Index k = col_start[i]; k < k_end; ++k) {  // in i's frame
-        const NeighbourData::ColumnLoad& l = col_load[near_col[k]];
-        F -= l.force_i;
-        T += l.torque;
-      }
-      for (Index q = wall_start[i]; q < wall_start[i + 1]; ++q) {
-        if (const int s = wall_image[q]; s != 0) {
-          F += rot(R, -s) * wall_force[q];
-          T += rot(R, -s) * wall_torque[q];
-        } else {
-          F += wall_force[q];
-          T += wall_torque[q];
+    // in chunks that stay in the L1 cache: each particle's net force and torque, then the chunk's update
+    // (leapfrog.hpp, vectorised across particles)
+    constexpr Index kChunk = 256;
+    for (Index c0 = first; c0 < last; c0 += kChunk) {
+      const Index c1 = std::min(last, c0 + kChunk);
+      for (Index i = c0; i < c1; ++i) {
+        // gravity and the row's touching pairs, summed by the contact stage (store_batch) in slot order:
+        // the other near pairs carry no load, and adding an exact zero changes no sum (but the sign of a
+        // zero, which a gravity without a -0 component never makes)
+        Vec3 F = row_force[i];
+        Vec3 T = row_torque[i];
+        const Index k_end = col_start[i] + near_col_count[i];
+        for (Index k = col_start[i]; k < k_end; ++k) {  // in i's frame
+          const NeighbourData::ColumnLoad& l = col_load[near_col[k]];
+          F -= l.force_i;
+          T += l.torque;
         }
-      }
-      f[i] = F;
-      t[i] = T;
-      Vec3 xi = x[i], vi = v[i], wi = w[i];
-      if (alpha > 0.0) {
-        // Local damping F_d = -alpha |F| sign(v) per component. v is taken at time t, estimated as
-        // v(t - dt/2) + F dt / 2m (as YADE's NewtonIntegrator): with the lagged half-step velocity
-        // alone, a particle whose velocity flips sign within a step is pushed along its new velocity,
-        // and a resting bed never settles.
-        const Vec3 vt = vi + (0.5 * dt * inv_mass[i]) * F;
-        const Vec3 wt = wi + (0.5 * dt * inv_inertia[i]) * T;
-        // sign(F v) as (F v > 0) - (F v < 0), without a branch: the sign is random in a settling bed, and
-        // the branches of a ?: chain mispredicted (perf: the gather was 42 % of the preparation after the
-        // deposit). The same values: +1, -1, and +0 for a zero or a NaN product.
-        for (int a = 0; a < 3; ++a) {
-          const double fv = F[a] * vt[a], tw = T[a] * wt[a];
-          const int sf = static_cast<int>(fv > 0.0) - static_cast<int>(fv < 0.0);
-          const int st = static_cast<int>(tw > 0.0) - static_cast<int>(tw < 0.0);
-          F[a] *= 1.0 - alpha * static_cast<double>(sf);
-          T[a] *= 1.0 - alpha * static_cast<double>(st);
+        for (Index q = wall_start[i]; q < wall_start[i + 1]; ++q) {
+          if (const int s = wall_image[q]; s != 0) {
+            F += rot(R, -s) * wall_force[q];
+            T += rot(R, -s) * wall_torque[q];
+          } else {
+            F += wall_force[q];
+            T += wall_torque[q];
+          }
         }
+        f[i] = F;
+        t[i] = T;
       }
       if (move) {
-        vi += (dt * inv_mass[i]) * F;
-        wi += (dt * inv_inertia[i]) * T;
-        xi += dt * vi;
-        x[i] = xi;
-        v[i] = vi;
-        w[i] = wi;
+        bad |= leapfrog_update(c0, c1, dt, alpha, f, t, inv_mass, inv_inertia, x, v, w);
+      } else {
+        for (Index i = c0; i < c1; ++i) {
+          const Vec3 z = (x[i] - x[i]) + (v[i] - v[i]) + (w[i] - w[i]);
+          bad |= !(z.x() + z.y() + z.z() == 0.0);
+        }
       }
-      // finite without a branch per component: a - a is 0 for a finite a, NaN for an infinity or a NaN
-      const Vec3 z = (xi - xi) + (vi - vi) + (wi - wi);
-      bad |= !(z.x() + z.y() + z.z() == 0.0);
     }
   }
   return bad;

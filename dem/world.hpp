@@ -9,7 +9,8 @@
 //                   touching candidates through the batched law, in slot order), then the blocks' loads
 //                   on each wall summed serially in a fixed order
 //   gather_integrate per particle (parallel): the sum of its own pair and wall slots in a fixed order,
-//                   gravity, local damping, and the leapfrog update
+//                   gravity; then, per chunk of particles, local damping and the leapfrog update
+//                   (leapfrog.hpp, vectorised across particles)
 //   move_walls      advance wall poses
 // No atomics on doubles and no order-dependent reductions: results are bitwise identical for any
 // OMP thread count.
