@@ -691,6 +691,7 @@ void build_near_list(StepContext& c) {
         nb.gather_work[i] + 2 + near_col_count[i] + (nb.wall_start[i + 1] - nb.wall_start[i]);
   nb.x_near_ref = c.P.x;
   nb.near_valid = true;
+  nb.wall_work_valid = false;  // the walls' split follows the touching candidates at the same pace
 }
 
 void stage_neighbours(StepContext& c) {
@@ -888,13 +889,30 @@ void build_wall_groups(StepContext& c, Index nblk, std::size_t nw) {
   std::vector<Index> next(nb.wall_group_start.begin(), nb.wall_group_start.end() - 1);
   nb.wall_group_slot.resize(nq);
   for (std::size_t q = 0; q < nq; ++q) nb.wall_group_slot[next[group(q)]++] = static_cast<Index>(q);
-  // the blocks' work, cumulated: the candidates before block b (the start of its first group), and 16 per
-  // block for the block itself (the reset and lookups of its walls' groups; a guess that only matters for
-  // blocks with few candidates)
-  nb.wall_block_work.resize(static_cast<std::size_t>(nblk) + 1);
-  for (Index blk = 0; blk <= nblk; ++blk)
-    nb.wall_block_work[blk] = nb.wall_group_start[static_cast<std::size_t>(blk) * nw] + 16 * blk;
   nb.wall_groups_valid = true;
+  nb.wall_work_valid = false;
+}
+
+// The walls blocks' work, cumulated, for the threads' split: per block its candidates, three times its
+// touching ones (in the last step: with the law, the loads and the stores, a touching candidate costs
+// about four that miss), and 16 for the block itself (the reset and lookups of its walls' groups; a guess
+// that only matters for blocks with few candidates). A block's candidate slots are contiguous (those of
+// its balls). Counted by candidates alone, the thread with the bottom plate's blocks took 63 % of the
+// stage's time in a deposited bed and 55 % in the sheared specimen (probe, 2 threads); with the touching
+// ones weighed in, 50-51 % in both.
+void update_wall_block_work(StepContext& c, Index nblk) {
+  NeighbourData& nb = c.nb;
+  const Index n = c.n;
+  nb.wall_block_work.resize(static_cast<std::size_t>(nblk) + 1);
+  nb.wall_block_work[0] = 0;
+  for (Index blk = 0; blk < nblk; ++blk) {
+    const Index q0 = nb.wall_start[static_cast<std::size_t>(blk) * kWallBlock];
+    const Index q1 = nb.wall_start[static_cast<std::size_t>(std::min(n, (blk + 1) * kWallBlock))];
+    Index touching = 0;
+    for (Index q = q0; q < q1; ++q) touching += nb.wall_active[static_cast<std::size_t>(q)];
+    nb.wall_block_work[blk + 1] = nb.wall_block_work[blk] + (q1 - q0) + 3 * touching + 16;
+  }
+  nb.wall_work_valid = true;
 }
 
 // Ball-wall contact law and the loads on the walls, parallel over fixed blocks of particles: each particle
@@ -919,11 +937,13 @@ void stage_walls(StepContext& c) {
   if (part.size() != static_cast<std::size_t>(nblk) * nw)
     part.assign(static_cast<std::size_t>(nblk) * nw, {});
   if (!nb.wall_groups_valid) build_wall_groups(c, nblk, nw);
+  if (!nb.wall_work_valid) update_wall_block_work(c, nblk);
   // each wall's pose, once per step for its thousands of candidates
   auto& pose = nb.wall_pose;
   pose.resize(nw);
   for (std::size_t k = 0; k < nw; ++k) pose[k] = wall_pose(walls[k]);
-    // each thread one contiguous range of blocks, of about equal candidates (most are near the platens):
+    // each thread one contiguous range of blocks, of about equal work (update_wall_block_work; most
+    // candidates are near the platens):
     // the balls the thread integrated in the last gather, and the candidate slots it wrote in the last
     // walls stage, stay in its cache. Taken dynamically, a block changed threads at random from step to
     // step, and on this VM (at times: its two vCPUs seem not to share a cache then) the walls stage ran

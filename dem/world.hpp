@@ -5,7 +5,8 @@
 //                   each pair writes its own slot; the touching pairs go through the law in batches,
 //                   vectorised (contact_batch.hpp), bitwise the scalar contact_force()
 //   walls           ball-wall contact law and the loads on the walls, parallel over fixed blocks of
-//                   particles taken dynamically (each writes its own candidate slots and partial loads; the
+//                   particles, a contiguous range of about equal work per thread (each block writes its own
+//                   candidate slots and partial loads; the
 //                   touching candidates through the batched law, in slot order), then the blocks' loads
 //                   on each wall summed serially in a fixed order
 //   gather_integrate per particle (parallel): the sum of its own pair and wall slots in a fixed order,
@@ -102,6 +103,7 @@ struct NeighbourData {
   std::vector<Index> wall_ball;         // (Q)
   std::vector<Index> wall_block_work;   // (blocks + 1) cumulative work of the blocks, for the threads' split
   bool wall_groups_valid = false;
+  bool wall_work_valid = false;  // wall_block_work (recounted with each near list)
   // the near list (NeighbourSettings::near_skin): row i's near pairs, in ascending slot order, are
   // near_pair[row_start[i] .. row_start[i] + near_count[i]); not part of a checkpoint (rebuilt on demand).
   // Each entry packs what the contact stage's scan reads of its pair slot, so that the scan reads one
