@@ -467,33 +467,72 @@ void build_wall_candidates(World& w, const CellGrid& g, const ImageRotations& R)
     for (Index k = 0; k < nwall; ++k) variant[k] = !invariant_under(w.walls[k], per);
   std::vector<WallPose> pose(static_cast<std::size_t>(nwall));
   for (Index k = 0; k < nwall; ++k) pose[k] = wall_pose(w.walls[k]);
+  // A sphere around each box (the ring's 36 flanges) in its current pose: a ball centre farther than
+  // |half| + r + skin from the box's centre is farther than r + skin from the box (its distance to the box
+  // is at least |x - c| - |half|), so the exact test is skipped for it (it was half of a rebuild: every
+  // ball against every flange, twice). A relative slack of 1e-9 on the squared bound keeps every ball the
+  // exact test accepts (rounding is ~1e-16 of it): the same candidate lists.
+  struct Bound {
+    Vec3 c{0, 0, 0};
+    double rad = -1.0;  // < 0: unbounded shape, always tested exactly
+  };
+  std::vector<Bound> bound(static_cast<std::size_t>(nwall));
+  for (Index k = 0; k < nwall; ++k) {
+    const Wall& wall = w.walls[k];
+    if (const auto* box = std::get_if<BoxWall>(&wall.shape)) {
+      bound[k].c = pose[k].moved
+                       ? Vec3(pose[k].axis_point + pose[k].rotation * (box->center - wall.motion.axis_point))
+                       : Vec3(box->center + wall.offset);
+      bound[k].rad = box->half.norm();
+    }
+  }
+  const auto near_wall = [&](Index k, const Vec3& x, double r) {
+    const Bound& b = bound[k];
+    if (b.rad < 0.0) return true;
+    const double lim = b.rad + r + skin;
+    return (x - b.c).squaredNorm() <= lim * lim * (1.0 + 1e-9);
+  };
   auto for_each_wall = [&](Index i, auto&& fn) {
     for (Index k = 0; k < nwall; ++k) {
-      if (wall_contact(w.walls[k], pose[k], P.x[i], P.radius[i], skin)) fn(k, std::int8_t{0});
+      if (near_wall(k, P.x[i], P.radius[i]) && wall_contact(w.walls[k], pose[k], P.x[i], P.radius[i], skin))
+        fn(k, std::int8_t{0});
       if (per.enabled && variant[k] && g.near[i])
-        for (const int s : {1, -1})
-          if ((g.near[i] & (s == 1 ? 1 : 2)) &&
-              wall_contact(w.walls[k], pose[k], per.rotate_point(rot(R, s), P.x[i]), P.radius[i], skin))
+        for (const int s : {1, -1}) {
+          if (!(g.near[i] & (s == 1 ? 1 : 2))) continue;
+          const Vec3 xs = per.rotate_point(rot(R, s), P.x[i]);
+          if (near_wall(k, xs, P.radius[i]) && wall_contact(w.walls[k], pose[k], xs, P.radius[i], skin))
             fn(k, static_cast<std::int8_t>(s));
+        }
     }
   };
+  // one pass: each thread tests a contiguous range of balls and keeps its candidates in order, then they
+  // are copied into place (the ranges follow each other, and so do their candidates)
   nb.wall_start.assign(n + 1, 0);
-#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin) num_threads(w.threads.team())
-  for (Index i = 0; i < n; ++i) {
-    Index c = 0;
-    for_each_wall(i, [&](Index, std::int8_t) { ++c; });
-    nb.wall_start[i + 1] = c;
+  const int team = n >= kParallelMin ? w.threads.team() : 1;
+  std::vector<std::vector<std::pair<Index, std::int8_t>>> found(static_cast<std::size_t>(team));
+  std::vector<Index> range_first(static_cast<std::size_t>(team) + 1, n);
+#pragma omp parallel num_threads(team)
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    const Index first = static_cast<Index>(static_cast<std::int64_t>(n) * t / nt);
+    const Index last = static_cast<Index>(static_cast<std::int64_t>(n) * (t + 1) / nt);
+    range_first[static_cast<std::size_t>(t)] = first;
+    auto& mine = found[static_cast<std::size_t>(t)];
+    for (Index i = first; i < last; ++i) {
+      const std::size_t before = mine.size();
+      for_each_wall(i, [&](Index k, std::int8_t s) { mine.emplace_back(k, s); });
+      nb.wall_start[i + 1] = static_cast<Index>(mine.size() - before);
+    }
   }
   for (Index i = 0; i < n; ++i) nb.wall_start[i + 1] += nb.wall_start[i];
   nb.wall_id.resize(nb.wall_start[n]);
   nb.wall_image.assign(nb.wall_start[n], 0);
-#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin) num_threads(w.threads.team())
-  for (Index i = 0; i < n; ++i) {
-    Index q = nb.wall_start[i];
-    for_each_wall(i, [&](Index k, std::int8_t s) {
-      nb.wall_image[q] = s;
-      nb.wall_id[q++] = k;
-    });
+  for (std::size_t t = 0; t < found.size(); ++t) {
+    Index q = nb.wall_start[range_first[t]];
+    for (const auto& [k, s] : found[t]) {
+      nb.wall_id[q] = k;
+      nb.wall_image[q++] = s;
+    }
   }
 }
 

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <random>
 #include <string>
 #include <utility>
 #include <vector>
@@ -376,4 +377,91 @@ TEST_CASE("contact history keeps its sign when a re-sort swaps the pair's slots 
     CHECK(w.particles.f[slot[B]].y() == Approx(std::min(n * inc, cap)).epsilon(1e-12));
   }
   CHECK(flips >= 1);  // the scenario did swap the pair's order (else the test proves nothing)
+}
+
+// The ball-wall candidate lists themselves (not only the contacts): after a rebuild, ball i's candidates
+// must be exactly the walls k with wall_contact(wall k, x_i, r_i, skin), the test the lists are defined by.
+// Rotated, moved and translated boxes (the flanges, whose candidates the rebuild first screens with a
+// bounding sphere), a plate and a cylinder; balls scattered around the boxes out to twice the reach,
+// so that many sit near the screen's bound (box corners), on 1 and 3 threads.
+TEST_CASE("ball-wall candidate lists match brute force, boxes rotated and moved", "[dem][neighbours]") {
+  for (const int threads : {1, 3}) {
+    INFO("threads " << threads);
+    ThreadCount tc(threads);
+    dem::World w;
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.0, 1.0);
+    std::vector<dem::BoxWall> boxes;
+    for (int k = 0; k < 8; ++k) {
+      dem::Wall wall;
+      dem::BoxWall box;
+      box.center = dem::Vec3(0.03 * std::cos(0.8 * k), 0.03 * std::sin(0.8 * k), 0.002 * k);
+      box.axes =
+          Eigen::AngleAxisd(0.3 * k, dem::Vec3(u(rng), u(rng), u(rng)).normalized()).toRotationMatrix();
+      box.half = dem::Vec3(0.002 + 0.001 * pos(rng), 0.004 * pos(rng) + 0.0005, 0.006 * pos(rng) + 0.0005);
+      boxes.push_back(box);
+      wall.shape = box;
+      wall.motion.axis_point = dem::Vec3(0.001, -0.002, 0);
+      wall.motion.axis = dem::Vec3(0, 0, 1);
+      wall.motion.omega = 1.0;
+      w.add_wall(wall);
+      // half of them turned about the axis and shifted, as the upper flanges of a shearing ring
+      if (k % 2 == 1) {
+        dem::set_wall_angle(w.walls.back(), 0.4 + 0.1 * k);
+        w.walls.back().offset = dem::Vec3(0, 0, 1e-3 * k);
+      }
+    }
+    dem::Wall plate;
+    plate.shape = dem::AnnularPlate{dem::Vec3(0, 0, -0.004), dem::Vec3(0, 0, 1), 0.01, 0.05};
+    w.add_wall(plate);
+    dem::Wall cyl;
+    cyl.shape = dem::CylinderWall{dem::Vec3(0, 0, 0), dem::Vec3(0, 0, 1), 0.045, -0.01, 0.03, true};
+    w.add_wall(cyl);
+    // balls around each box's current centre, out to twice its bounding radius plus the reach
+    for (int b = 0; b < 2000; ++b) {
+      const dem::Wall& wall = w.walls[static_cast<std::size_t>(b % 8)];
+      const dem::BoxWall& box = boxes[static_cast<std::size_t>(b % 8)];
+      const dem::WallPose pose = dem::wall_pose(wall);
+      const dem::Vec3 c =
+          pose.moved ? dem::Vec3(pose.axis_point + pose.rotation * (box.center - wall.motion.axis_point))
+                     : dem::Vec3(box.center + wall.offset);
+      const double r = 5e-4 + 5e-4 * pos(rng);
+      const dem::Mat3 A = pose.moved ? dem::Mat3(pose.rotation * box.axes) : box.axes;
+      if (b % 2 == 0) {
+        const dem::Vec3 dir = dem::Vec3(u(rng), u(rng), u(rng)).normalized();
+        w.particles.add_sphere(c + (2.0 * (box.half.norm() + 2 * r)) * pos(rng) * dir, r, 2600);
+      } else {
+        // near a corner, outwards along the corner's octant at 0.9-1.1 times the reach: the balls that
+        // a too-tight bounding sphere would lose
+        const dem::Vec3 sgn(u(rng) < 0 ? -1.0 : 1.0, u(rng) < 0 ? -1.0 : 1.0, u(rng) < 0 ? -1.0 : 1.0);
+        const dem::Vec3 out =
+            dem::Vec3(sgn.x() * pos(rng), sgn.y() * pos(rng), sgn.z() * pos(rng)).normalized();
+        const double reach = r + 3e-4;
+        w.particles.add_sphere(c + A * (sgn.cwiseProduct(box.half) + (0.9 + 0.2 * pos(rng)) * reach * out), r,
+                               2600);
+      }
+    }
+    w.neighbour.skin = 3e-4;
+    w.dt = 1e-7;
+    dem::rebuild_neighbours(w);
+    const auto& P = w.particles;
+    const auto& nb = w.nb;
+    std::int64_t candidates = 0, boxes_near = 0;
+    for (dem::Index i = 0; i < P.size(); ++i) {
+      std::vector<dem::Index> engine(nb.wall_id.begin() + nb.wall_start[i],
+                                     nb.wall_id.begin() + nb.wall_start[i + 1]);
+      std::vector<dem::Index> brute;
+      for (std::size_t k = 0; k < w.walls.size(); ++k)
+        if (dem::wall_contact(w.walls[k], P.x[i], P.radius[i], nb.skin))
+          brute.push_back(static_cast<dem::Index>(k));
+      INFO("ball slot " << i);
+      REQUIRE(engine == brute);
+      candidates += static_cast<std::int64_t>(brute.size());
+      for (const dem::Index k : brute) boxes_near += k < 8;
+    }
+    // the corner balls are about half within reach of their box; the scattered ones mostly outside
+    CHECK(boxes_near > 400);
+    CHECK(boxes_near < 1600);
+    CHECK(candidates >= boxes_near);
+  }
 }
