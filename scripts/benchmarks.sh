@@ -157,6 +157,13 @@ md="$out_dir/benchmarks.md"
   echo "|---|---|---|"
   for k in $stages; do echo "| $k | $(field "$one" "$k") | $(field "$both" "$k") |"; done
   echo
+  # the share of the shear phase outside the step itself (issue 9's target: at most 5 %)
+  share() {  # $1 a bench line: (servo + measurements + io) / us_per_particle_step in per cent
+    awk -v s="$(field "$1" servo)" -v m="$(field "$1" measurements)" -v i="$(field "$1" io)" \
+      -v t="$(field "$1" us_per_particle_step)" 'BEGIN { printf "%.1f", 100 * (s + m + i) / t }'
+  }
+  echo "Servo + measurements + I/O: $(share "$one") % of the shear phase on 1 thread, $(share "$both") % on 2 (issue 9's target: at most 5 %)."
+  echo
   echo "Raw lines:"
   echo
   echo '```'
