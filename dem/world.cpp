@@ -699,10 +699,11 @@ void build_near_list(StepContext& c) {
       const double d2 = (x[i] - pair_partner(c, x, j, ps.image[p])).squaredNorm();
       const bool near = d2 < cut * cut;
       touching += d2 < rs * rs;
-      if (near)
-        near_pair[m++] = {p, j, ps.pair_col[p], ps.image[p]};
-      else if (ps.active[p])
-        open_pair(ps, p);
+      // branch-free in `near` (random: a branch on it mispredicted); the entry written past the end of
+      // a row's near pairs is overwritten by the next one or left unused
+      near_pair[m] = {p, j, ps.pair_col[p], ps.image[p]};
+      m += static_cast<Index>(near);
+      if (!near && ps.active[p]) open_pair(ps, p);
       col_is_near[ps.pair_col[p]] = near;
     }
     near_count[i] = m - row_start[i];
@@ -714,8 +715,10 @@ void build_near_list(StepContext& c) {
 #pragma omp parallel for schedule(static) if (n >= kParallelMin) num_threads(c.w.threads.team())
   for (Index j = 0; j < n; ++j) {
     Index m = col_start[j];
-    for (Index k = col_start[j]; k < col_start[j + 1]; ++k)
-      if (col_is_near[k]) near_col[m++] = k;
+    for (Index k = col_start[j]; k < col_start[j + 1]; ++k) {
+      near_col[m] = k;  // (branch-free, as the rows: m <= k, so within the column's slots)
+      m += static_cast<Index>(col_is_near[k]);
+    }
     near_col_count[j] = m - col_start[j];
   }
   nb.near_work.resize(static_cast<std::size_t>(n) + 1);
