@@ -23,9 +23,8 @@ inline constexpr int kContactBatch = 64;
 struct alignas(64) PairBatch {
   static constexpr int B = kContactBatch;
   int count = 0;
-  // inputs. Every array starts on a 64-byte boundary (each is 512 bytes long): at offset 264 (after count
-  // and a lane array of slots, since moved to the caller) the vectoriser peeled 7 lanes of every batch to
-  // reach the alignment and ran them scalar, half the kernel's time
+  // inputs. Every array starts on a 64-byte boundary (each is 512 bytes long): unaligned, the vectoriser
+  // peeled up to 7 lanes of every batch to reach the alignment and ran them scalar, half the kernel's time
   alignas(64) double dx[B];
   double dy[B], dz[B], dist2[B];
   double ri[B], rj[B], mi[B], mj[B];

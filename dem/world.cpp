@@ -480,6 +480,7 @@ void build_wall_candidates(World& w, const CellGrid& g, const ImageRotations& R)
   for (Index k = 0; k < nwall; ++k) {
     const Wall& wall = w.walls[k];
     if (const auto* box = std::get_if<BoxWall>(&wall.shape)) {
+      // the box centre where the wall's pose has carried it, as shape_contact() maps a contact point
       bound[k].c = pose[k].moved
                        ? Vec3(pose[k].axis_point + pose[k].rotation * (box->center - wall.motion.axis_point))
                        : Vec3(box->center + wall.offset);

@@ -6,9 +6,8 @@
 //                   vectorised (contact_batch.hpp), bitwise the scalar contact_force()
 //   walls           ball-wall contact law and the loads on the walls, parallel over fixed blocks of
 //                   particles, a contiguous range of about equal work per thread (each block writes its own
-//                   candidate slots and partial loads; the
-//                   touching candidates through the batched law, in slot order), then the blocks' loads
-//                   on each wall summed serially in a fixed order
+//                   candidate slots and partial loads; the touching candidates through the batched law, in
+//                   slot order), then the blocks' loads on each wall summed serially in a fixed order
 //   gather_integrate per particle (parallel): the sum of its own pair and wall slots in a fixed order,
 //                   gravity; then, per chunk of particles, local damping and the leapfrog update
 //                   (leapfrog.hpp, vectorised across particles)
