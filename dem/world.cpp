@@ -685,7 +685,7 @@ void build_near_list(StepContext& c) {
   const PairSlots ps(nb);
   const Index* row_start = nb.row_start.data();
   Index* near_count = nb.near_count.data();
-  NeighbourData::NearPair* near_pair = nb.near_pair.data();
+  NearPair* near_pair = nb.near_pair.data();
   const Vec3* x = c.P.x.data();
   const double* radius = c.P.radius.data();
   const double margin = nb.near_skin;
@@ -709,6 +709,21 @@ void build_near_list(StepContext& c) {
     }
     near_count[i] = m - row_start[i];
     near_touching[i] = touching;
+  }
+  // the rows' near pairs moved together, one row after the other (a row's entries never move up: its
+  // start there is at most its row_start)
+  nb.near_start.resize(static_cast<std::size_t>(n) + 1);
+  Index* near_start = nb.near_start.data();
+  near_start[0] = 0;
+  for (Index i = 0; i < n; ++i) near_start[i + 1] = near_start[i] + near_count[i];
+  nb.near_row.resize(static_cast<std::size_t>(near_start[n]));
+  Index* near_row = nb.near_row.data();
+  for (Index i = 0; i < n; ++i) {
+    const Index from = row_start[i], to = near_start[i];
+    for (Index k = 0; k < near_count[i]; ++k) {
+      near_pair[to + k] = near_pair[from + k];
+      near_row[to + k] = i;
+    }
   }
   const Index* col_start = nb.col_start.data();
   Index* near_col_count = nb.near_col_count.data();
@@ -746,7 +761,7 @@ void stage_neighbours(StepContext& c) {
 // The bodies of a batch's lanes (filled by the scan), for the second pass that loads their state.
 // Each lane's near-list entry is copied whole (one 16-byte store in the scan instead of one per field).
 struct BatchBodies {
-  NeighbourData::NearPair pair[PairBatch::B];  // the pair's slot, body j, column slot and image
+  NearPair pair[PairBatch::B];  // the pair's slot, body j, column slot and image
   Index i[PairBatch::B];
 };
 
@@ -817,6 +832,10 @@ void load_batch_state(const StepContext& c, const PairSlots& ps, const BatchBodi
       set_lane(b.vjx, b.vjy, b.vjz, k, Vec3(r * v[j]));
       set_lane(b.wjx, b.wjy, b.wjz, k, Vec3(r * w[j]));
     }
+    // the lane's column slot (store_batch), requested now: it is far from i's in memory. (j's velocity
+    // and spin, prefetched too until 2f100ec, are in the L2 cache anyway: without their requests the
+    // contact stage was 1 % faster.)
+    __builtin_prefetch(&ps.col_load[bodies.pair[k].col], 1);
     const ContactHistory& h = ps.hist[bodies.pair[k].slot];
     set_lane(b.fsx, b.fsy, b.fsz, k, h.fs);
     set_lane(b.mrx, b.mry, b.mrz, k, h.mr);
@@ -827,20 +846,22 @@ void load_batch_state(const StepContext& c, const PairSlots& ps, const BatchBodi
 // a thread's rows are gathered into batches and evaluated by the vectorised kernel (contact_batch.hpp),
 // which gives each pair the bits of the scalar contact_force().
 //
-// The scan covers the near list only (build_near_list; no other listed pair can touch). It is branch-free
-// in the touching test (which near pairs touch is random, so a branch on it mispredicts often): every
-// scanned pair writes its geometry into the next free lane and the lane count advances only if the pair
-// touches. The bodies' state is loaded for the touching lanes
-// only, in a second pass when the batch is full.
+// The scan covers the near list only (build_near_list; no other listed pair can touch), across the rows of
+// the thread's range. It is branch-free in the touching test (which near pairs touch is random, so a
+// branch on it mispredicts often): every scanned pair writes its geometry into the next free lane and the
+// lane count advances only if the pair touches; with AVX-512, 8 entries at a time, the touching ones
+// compressed into the next lanes (near_scan_avx512, the same bits; the scan's share of a shear step
+// 21 % -> 14 %, perf). The bodies' state is loaded for the touching lanes only, in a second pass when the
+// batch is full.
 void stage_contact_forces(StepContext& c) {
   const Index n = c.n;
   const double dt = c.dt;
   const ContactModel& model = c.model;
   const LinearParams& bb = model.ball_ball;
   const PairSlots ps(c.nb);
-  const Index* row_start = c.nb.row_start.data();
-  const Index* near_count = c.nb.near_count.data();
-  const NeighbourData::NearPair* near_pair = c.nb.near_pair.data();
+  const Index* near_start = c.nb.near_start.data();
+  const Index* near_row = c.nb.near_row.data();
+  const NearPair* near_pair = c.nb.near_pair.data();
   const Index* near_work = c.nb.near_work.data();
   const Vec3* x = c.P.x.data();
   const double* radius = c.P.radius.data();
@@ -850,14 +871,14 @@ void stage_contact_forces(StepContext& c) {
   c.nb.row_torque.resize(static_cast<std::size_t>(n));
   Vec3* row_force = c.nb.row_force.data();
   Vec3* row_torque = c.nb.row_torque.data();
+  const bool vector_scan = near_scan_avx512_available();
   // The scan keeps its arrays and the lane count in locals of the region (firstprivate): shared variables
   // reach the region through memory, and every store to a lane made the compiler reload them (perf: the
   // loop carried the lane count through a store and a load, and reloaded five pointers per pair).
 #pragma omp parallel if (n >= kParallelMin) num_threads(c.w.threads.team()) \
-    firstprivate(row_start, near_count, near_pair, near_work, x, radius, mass, row_force, row_torque)
+    firstprivate(near_start, near_row, near_pair, near_work, x, radius, mass, row_force, row_torque)
   {
     const std::uint8_t* const active = ps.active;
-    const NeighbourData::ColumnLoad* const col_load = ps.col_load;
     PairBatch b;
     BatchBodies bodies;
     int count = 0;
@@ -868,37 +889,53 @@ void stage_contact_forces(StepContext& c) {
       store_batch(c, ps, bodies, b);
       count = 0;
     };
+    // one near-list entry by the scalar scan (every entry without the vector scan; with it, the chunks
+    // that hold a periodic image and the last entries of a thread's range)
+    const auto scan_entry = [&](Index m) {
+      const NearPair e = near_pair[m];
+      const Index i = near_row[m], p = e.slot, j = e.j;
+      const Vec3 d = x[i] - pair_partner(c, x, j, e.image);
+      const double rj = radius[j];
+      const double rs = radius[i] + rj;
+      const double dist2 = d.squaredNorm();
+      const bool touching = !(dist2 >= rs * rs);
+      const int k = count;
+      set_lane(b.dx, b.dy, b.dz, k, d);
+      b.dist2[k] = dist2;
+      b.rj[k] = rj;
+      bodies.pair[k] = e;
+      bodies.i[k] = i;
+      count = k + static_cast<int>(touching);
+      if (!touching & (active[p] != 0)) open_pair(ps, p);  // the contact has just opened
+      if (count == PairBatch::B) flush();
+    };
     const auto [first, last] = balanced_range(near_work, n, omp_get_thread_num(), omp_get_num_threads());
+    // the gather's sums start here: gravity, then row i's pairs as their batches are stored (a near pair
+    // that does not touch holds an exact zero, which changes no sum: the gather's bits)
     for (Index i = first; i < last; ++i) {
-      const Vec3 xi = x[i];
-      const double ri = radius[i];
-      // the gather's sums start here: gravity, then row i's pairs as their batches are stored (a near pair
-      // that does not touch holds an exact zero, which changes no sum: the gather's bits)
       row_force[i] = mass[i] * g;
       row_torque[i] = Vec3::Zero();
-      const Index m_end = row_start[i] + near_count[i];
-      for (Index m = row_start[i]; m < m_end; ++m) {
-        const NeighbourData::NearPair e = near_pair[m];
-        const Index p = e.slot, j = e.j;
-        const int s = e.image;
-        // the lane's column slot (store_batch), requested now: it is far from i's in memory. (j's velocity
-        // and spin, prefetched here too until 2f100ec, are in the L2 cache anyway: without their requests
-        // the contact stage is 1 % faster.)
-        __builtin_prefetch(&col_load[e.col], 1);
-        const Vec3 d = xi - pair_partner(c, x, j, s);
-        const double rj = radius[j];
-        const double rs = ri + rj;
-        const double dist2 = d.squaredNorm();
-        const bool touching = !(dist2 >= rs * rs);
-        const int k = count;
-        set_lane(b.dx, b.dy, b.dz, k, d);
-        b.dist2[k] = dist2;
-        b.rj[k] = rj;
-        bodies.pair[k] = e;
-        bodies.i[k] = i;
-        count = k + static_cast<int>(touching);
-        if (!touching & (active[p] != 0)) open_pair(ps, p);  // the contact has just opened
-        if (count == PairBatch::B) flush();
+    }
+    const NearScan scan{near_pair,
+                        near_row,
+                        x,
+                        radius,
+                        active,
+                        [](void* slots, Index p) { open_pair(*static_cast<const PairSlots*>(slots), p); },
+                        const_cast<PairSlots*>(&ps)};
+    const Index m_end = near_start[last];
+    for (Index m = near_start[first]; m < m_end;) {
+      if (vector_scan && m + 8 <= m_end) {
+        if (count > PairBatch::B - 8) flush();
+        const Index next = near_scan_avx512(scan, m, m_end, b, bodies.pair, bodies.i, count);
+        if (count == PairBatch::B) flush();  // (a full batch: scan_entry expects room for a lane)
+        if (next == m) {                     // a chunk with a periodic image
+          for (const Index chunk_end = m + 8; m < chunk_end; ++m) scan_entry(m);
+        } else {
+          m = next;
+        }
+      } else {
+        scan_entry(m++);
       }
     }
     if (count > 0) flush();

@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "dem/contact_batch.hpp"
 #include "dem/contact_law.hpp"
 #include "dem/contact_params.hpp"
 #include "dem/particles.hpp"
@@ -104,17 +105,14 @@ struct NeighbourData {
   bool wall_groups_valid = false;
   bool wall_work_valid = false;  // wall_block_work (recounted with each near list)
   // the near list (NeighbourSettings::near_skin): row i's near pairs, in ascending slot order, are
-  // near_pair[row_start[i] .. row_start[i] + near_count[i]); not part of a checkpoint (rebuilt on demand).
-  // Each entry packs what the contact stage's scan reads of its pair slot, so that the scan reads one
-  // stream instead of four arrays indexed by the slot
-  struct NearPair {
-    Index slot;   // pair slot p
-    Index j;      // pair_j[p]
-    Index col;    // pair_col[p]
-    Index image;  // pair_image[p]
-  };
-  std::vector<Index> near_count;    // (n)
-  std::vector<NearPair> near_pair;  // (P)
+  // near_pair[near_start[i] .. near_start[i + 1]), the rows one after the other (the vector scan takes 8
+  // entries at a time across rows), and near_row[m] is entry m's row; not part of a checkpoint (rebuilt on
+  // demand). Each entry packs what the contact stage's scan reads of its pair slot (contact_batch.hpp)
+  using NearPair = dem::NearPair;
+  std::vector<Index> near_count;    // (n) scratch of the build: each row's near pairs
+  std::vector<Index> near_start;    // (n + 1)
+  std::vector<NearPair> near_pair;  // (P; the first near_start[n] used)
+  std::vector<Index> near_row;      // (near_start[n])
   // and column j's near column slots, ascending: near_col[col_start[j] .. col_start[j] + near_col_count[j])
   // the work of each row's share of the contact stage, cumulated: near_work[i] = sum over rows k < i of
   // (near_count[k] + 2 near_touching[k] + 1), near_touching[k] the pairs of row k touching at the build;
