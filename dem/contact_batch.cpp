@@ -10,12 +10,12 @@
 #include <cmath>
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-// (GCC 12 warns of the intrinsics' own undefined source registers: a false positive, GCC bug 105593)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <immintrin.h>
-#pragma GCC diagnostic pop
 #define DEM_NEAR_SCAN_AVX512 1
+// (the scan avoids the intrinsics whose results start from an undefined register, _mm512_i32gather_pd and
+// _mm512_castsi512_si256: GCC 12 warns of them as maybe uninitialised, bug 105593, wherever they inline)
+#define DEM_LOW_HALF(v) ((__m256i)__builtin_shufflevector((__v8di)(v), (__v8di)(v), 0, 1, 2, 3))
+#define DEM_GATHER(idx, base) _mm512_mask_i32gather_pd(zero, __mmask8(0xff), idx, base, 8)
 #else
 #define DEM_NEAR_SCAN_AVX512 0
 #endif
@@ -280,21 +280,22 @@ __attribute__((target("avx512f,avx512vl,avx512dq,popcnt"))) Index near_scan_avx5
   // an entry is two 64-bit elements: lane mask bit k -> element bits 2k and 2k + 1
   static constexpr std::uint8_t kPairBits[16] = {0x00, 0x03, 0x0c, 0x0f, 0x30, 0x33, 0x3c, 0x3f,
                                                  0xc0, 0xc3, 0xcc, 0xcf, 0xf0, 0xf3, 0xfc, 0xff};
+  const __m512d zero = _mm512_setzero_pd();
   int k = count;
   while (k <= PairBatch::B - 8 && m + 8 <= m_end) {
     const double* const x = s.x->data();
     const __m512i e0 = _mm512_loadu_si512(s.pair + m), e1 = _mm512_loadu_si512(s.pair + m + 4);
-    const __m256i image = _mm512_castsi512_si256(_mm512_permutex2var_epi32(e0, pick_image, e1));
+    const __m256i image = DEM_LOW_HALF(_mm512_permutex2var_epi32(e0, pick_image, e1));
     if (!_mm256_testz_si256(image, image)) break;  // a periodic image: the caller's scalar scan
-    const __m256i j = _mm512_castsi512_si256(_mm512_permutex2var_epi32(e0, pick_j, e1));
+    const __m256i j = DEM_LOW_HALF(_mm512_permutex2var_epi32(e0, pick_j, e1));
     const __m256i i = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.row + m));
     const __m256i j3 = _mm256_add_epi32(j, _mm256_add_epi32(j, j));
     const __m256i i3 = _mm256_add_epi32(i, _mm256_add_epi32(i, i));
-    const __m512d dx = _mm512_sub_pd(_mm512_i32gather_pd(i3, x, 8), _mm512_i32gather_pd(j3, x, 8));
-    const __m512d dy = _mm512_sub_pd(_mm512_i32gather_pd(i3, x + 1, 8), _mm512_i32gather_pd(j3, x + 1, 8));
-    const __m512d dz = _mm512_sub_pd(_mm512_i32gather_pd(i3, x + 2, 8), _mm512_i32gather_pd(j3, x + 2, 8));
-    const __m512d rj = _mm512_i32gather_pd(j, s.radius, 8);
-    const __m512d rs = _mm512_add_pd(_mm512_i32gather_pd(i, s.radius, 8), rj);
+    const __m512d dx = _mm512_sub_pd(DEM_GATHER(i3, x), DEM_GATHER(j3, x));
+    const __m512d dy = _mm512_sub_pd(DEM_GATHER(i3, x + 1), DEM_GATHER(j3, x + 1));
+    const __m512d dz = _mm512_sub_pd(DEM_GATHER(i3, x + 2), DEM_GATHER(j3, x + 2));
+    const __m512d rj = DEM_GATHER(j, s.radius);
+    const __m512d rs = _mm512_add_pd(DEM_GATHER(i, s.radius), rj);
     // (dx² + dy²) + dz², as Eigen's squaredNorm of a 3-vector
     const __m512d dist2 =
         _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
@@ -312,7 +313,7 @@ __attribute__((target("avx512f,avx512vl,avx512dq,popcnt"))) Index near_scan_avx5
     if (const unsigned miss = ~t & 0xffu; miss != 0) {  // listed, not touching: opened if it was active
       alignas(32) Index slot[8];
       _mm256_store_si256(reinterpret_cast<__m256i*>(slot),
-                         _mm512_castsi512_si256(_mm512_permutex2var_epi32(e0, pick_slot, e1)));
+                         DEM_LOW_HALF(_mm512_permutex2var_epi32(e0, pick_slot, e1)));
       for (unsigned bits = miss; bits != 0; bits &= bits - 1) {
         const Index p = slot[__builtin_ctz(bits)];
         if (s.active[p] != 0) s.opened(s.context, p);
