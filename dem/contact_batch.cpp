@@ -6,19 +6,7 @@
 // vectorises. Dispatched at load time to AVX-512, AVX2 or the baseline: all three give the same bits.
 #include "dem/contact_batch.hpp"
 
-#include <atomic>
 #include <cmath>
-
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#include <immintrin.h>
-#define DEM_NEAR_SCAN_AVX512 1
-// (the scan avoids the intrinsics whose results start from an undefined register, _mm512_i32gather_pd and
-// _mm512_castsi512_si256: GCC 12 warns of them as maybe uninitialised, bug 105593, wherever they inline)
-#define DEM_LOW_HALF(v) ((__m256i)__builtin_shufflevector((__v8di)(v), (__v8di)(v), 0, 1, 2, 3))
-#define DEM_GATHER(idx, base) _mm512_mask_i32gather_pd(zero, __mmask8(0xff), idx, base, 8)
-#else
-#define DEM_NEAR_SCAN_AVX512 0
-#endif
 
 namespace dem {
 
@@ -245,90 +233,5 @@ __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 void wall_contact_batch(const LinearParams& p, const ContactModel& model, double dt, WallBatch& b) {
   batch_modes(p, model, dt, b);
 }
-
-namespace {
-std::atomic<bool> near_scan_enabled{true};
-}
-
-bool near_scan_avx512_available() {
-#if DEM_NEAR_SCAN_AVX512
-  static const bool cpu = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-                          __builtin_cpu_supports("avx512dq");
-  return cpu && near_scan_enabled.load(std::memory_order_relaxed);
-#else
-  return false;
-#endif
-}
-
-void enable_near_scan_avx512(bool on) {
-  near_scan_enabled.store(on, std::memory_order_relaxed);
-}
-
-#if DEM_NEAR_SCAN_AVX512
-// Eight entries per chunk: their fields picked out of two registers of four entries by a permutation, the
-// two bodies' positions and radii gathered, the touching lanes compressed to the front of each register and
-// stored whole at the batch's next lane (the lanes past the touching ones are overwritten later or unused:
-// count <= B - 8 keeps every store inside the batch). No fused multiply-add (-ffp-contract=off for the whole
-// project): d, dist2 and (r_i + r_j)² round as the scalar scan's.
-__attribute__((target("avx512f,avx512vl,avx512dq,popcnt"))) Index near_scan_avx512(
-    const NearScan& s, Index m, Index m_end, PairBatch& b, NearPair* lane_pair, Index* lane_i, int& count) {
-  static_assert(sizeof(Vec3) == 3 * sizeof(double), "positions are packed (x, y, z) triples");
-  static_assert(sizeof(Index) == 4, "the entries' fields are gathered as 32-bit indices");
-  const __m512i pick_slot = _mm512_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28, 0, 0, 0, 0, 0, 0, 0, 0);
-  const __m512i pick_j = _mm512_setr_epi32(1, 5, 9, 13, 17, 21, 25, 29, 0, 0, 0, 0, 0, 0, 0, 0);
-  const __m512i pick_image = _mm512_setr_epi32(3, 7, 11, 15, 19, 23, 27, 31, 0, 0, 0, 0, 0, 0, 0, 0);
-  // an entry is two 64-bit elements: lane mask bit k -> element bits 2k and 2k + 1
-  static constexpr std::uint8_t kPairBits[16] = {0x00, 0x03, 0x0c, 0x0f, 0x30, 0x33, 0x3c, 0x3f,
-                                                 0xc0, 0xc3, 0xcc, 0xcf, 0xf0, 0xf3, 0xfc, 0xff};
-  const __m512d zero = _mm512_setzero_pd();
-  int k = count;
-  while (k <= PairBatch::B - 8 && m + 8 <= m_end) {
-    const double* const x = s.x->data();
-    const __m512i e0 = _mm512_loadu_si512(s.pair + m), e1 = _mm512_loadu_si512(s.pair + m + 4);
-    const __m256i image = DEM_LOW_HALF(_mm512_permutex2var_epi32(e0, pick_image, e1));
-    if (!_mm256_testz_si256(image, image)) break;  // a periodic image: the caller's scalar scan
-    const __m256i j = DEM_LOW_HALF(_mm512_permutex2var_epi32(e0, pick_j, e1));
-    const __m256i i = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s.row + m));
-    const __m256i j3 = _mm256_add_epi32(j, _mm256_add_epi32(j, j));
-    const __m256i i3 = _mm256_add_epi32(i, _mm256_add_epi32(i, i));
-    const __m512d dx = _mm512_sub_pd(DEM_GATHER(i3, x), DEM_GATHER(j3, x));
-    const __m512d dy = _mm512_sub_pd(DEM_GATHER(i3, x + 1), DEM_GATHER(j3, x + 1));
-    const __m512d dz = _mm512_sub_pd(DEM_GATHER(i3, x + 2), DEM_GATHER(j3, x + 2));
-    const __m512d rj = DEM_GATHER(j, s.radius);
-    const __m512d rs = _mm512_add_pd(DEM_GATHER(i, s.radius), rj);
-    // (dx² + dy²) + dz², as Eigen's squaredNorm of a 3-vector
-    const __m512d dist2 =
-        _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
-    const __mmask8 touch = _mm512_cmp_pd_mask(dist2, _mm512_mul_pd(rs, rs), _CMP_NGE_UQ);
-    _mm512_storeu_pd(b.dx + k, _mm512_maskz_compress_pd(touch, dx));
-    _mm512_storeu_pd(b.dy + k, _mm512_maskz_compress_pd(touch, dy));
-    _mm512_storeu_pd(b.dz + k, _mm512_maskz_compress_pd(touch, dz));
-    _mm512_storeu_pd(b.dist2 + k, _mm512_maskz_compress_pd(touch, dist2));
-    _mm512_storeu_pd(b.rj + k, _mm512_maskz_compress_pd(touch, rj));
-    const unsigned t = touch;
-    const int low = __builtin_popcount(t & 15u);
-    _mm512_storeu_si512(lane_pair + k, _mm512_maskz_compress_epi64(kPairBits[t & 15u], e0));
-    _mm512_storeu_si512(lane_pair + k + low, _mm512_maskz_compress_epi64(kPairBits[t >> 4], e1));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(lane_i + k), _mm256_maskz_compress_epi32(touch, i));
-    if (const unsigned miss = ~t & 0xffu; miss != 0) {  // listed, not touching: opened if it was active
-      alignas(32) Index slot[8];
-      _mm256_store_si256(reinterpret_cast<__m256i*>(slot),
-                         DEM_LOW_HALF(_mm512_permutex2var_epi32(e0, pick_slot, e1)));
-      for (unsigned bits = miss; bits != 0; bits &= bits - 1) {
-        const Index p = slot[__builtin_ctz(bits)];
-        if (s.active[p] != 0) s.opened(s.context, p);
-      }
-    }
-    k += __builtin_popcount(t);
-    m += 8;
-  }
-  count = k;
-  return m;
-}
-#else
-Index near_scan_avx512(const NearScan&, Index m, Index, PairBatch&, NearPair*, Index*, int&) {
-  return m;
-}
-#endif
 
 }  // namespace dem

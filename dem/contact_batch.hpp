@@ -9,7 +9,6 @@
 #pragma once
 
 #include <cstddef>
-#include <cstdint>
 
 #include "dem/contact_params.hpp"
 #include "dem/types.hpp"
@@ -17,16 +16,6 @@
 namespace dem {
 
 inline constexpr int kContactBatch = 64;
-
-// One entry of the near list (world.hpp, NeighbourData): what the contact stage's scan reads of a pair
-// slot, packed so that the scan reads one stream instead of four arrays indexed by the slot.
-struct NearPair {
-  Index slot;   // pair slot p
-  Index j;      // body j (pair_j[p])
-  Index col;    // its column slot (pair_col[p])
-  Index image;  // the periodic image of j (pair_image[p]; 0: j itself)
-};
-static_assert(sizeof(NearPair) == 16, "the vector scan loads four near-list entries per 64 bytes");
 
 // The inputs of one batch of touching ball-ball pairs (d = x_i - x_j with j's periodic image already
 // applied, its squared length, and the two bodies' state), the contact history in and out, and the
@@ -52,30 +41,6 @@ static_assert(offsetof(PairBatch, dx) % 64 == 0 && sizeof(PairBatch::dx) % 64 ==
 
 // Evaluates lanes [0, b.count) of b. Requires dist2 < (ri + rj)² > 0 in every lane (touching pairs).
 void pair_contact_batch(const LinearParams& p, const ContactModel& model, double dt, PairBatch& b);
-
-// The contact stage's scan of the near list, 8 entries at a time (AVX-512): for each entry m (body i =
-// row[m], body j = pair[m].j without a periodic image) d = x_i - x_j, its squared length, and whether the
-// pair touches (!(dist2 >= (r_i + r_j)²)), the same operations as the scalar scan of world.cpp; the touching
-// ones written into the next lanes of the batch from `count` (dx, dy, dz, dist2, rj, and the entry and i
-// into lane_pair and lane_i), in entry order. A listed pair that does not touch but was active is passed to
-// `opened` (the contact has just opened). Scans whole chunks of 8 from m while the batch has room for one
-// (count <= B - 8), the range holds 8 more entries and none of the chunk's has a periodic image; returns
-// the first entry not scanned. Only call when near_scan_avx512_available().
-struct NearScan {
-  const NearPair* pair;
-  const Index* row;
-  const Vec3* x;
-  const double* radius;
-  const std::uint8_t* active;
-  void (*opened)(void* context, Index slot);
-  void* context;
-};
-// Whether the processor has AVX-512 (F, VL, DQ) and the vector scan is enabled (by default; it decides no
-// result, so the switch is for tests that compare it with the scalar scan).
-bool near_scan_avx512_available();
-void enable_near_scan_avx512(bool on);
-Index near_scan_avx512(const NearScan& s, Index m, Index m_end, PairBatch& b, NearPair* lane_pair,
-                       Index* lane_i, int& count);
 
 // The inputs of one batch of touching ball-wall contacts (the ContactGeom of contact_law.hpp per lane:
 // n from the wall to the ball, overlap, relative velocity of the contact points and spin, R̄ = R_ball,

@@ -685,7 +685,7 @@ void build_near_list(StepContext& c) {
   const PairSlots ps(nb);
   const Index* row_start = nb.row_start.data();
   Index* near_count = nb.near_count.data();
-  NearPair* near_pair = nb.near_pair.data();
+  NeighbourData::NearPair* near_pair = nb.near_pair.data();
   const Vec3* x = c.P.x.data();
   const double* radius = c.P.radius.data();
   const double margin = nb.near_skin;
@@ -761,7 +761,7 @@ void stage_neighbours(StepContext& c) {
 // The bodies of a batch's lanes (filled by the scan), for the second pass that loads their state.
 // Each lane's near-list entry is copied whole (one 16-byte store in the scan instead of one per field).
 struct BatchBodies {
-  NearPair pair[PairBatch::B];  // the pair's slot, body j, column slot and image
+  NeighbourData::NearPair pair[PairBatch::B];  // the pair's slot, body j, column slot and image
   Index i[PairBatch::B];
 };
 
@@ -846,13 +846,13 @@ void load_batch_state(const StepContext& c, const PairSlots& ps, const BatchBodi
 // a thread's rows are gathered into batches and evaluated by the vectorised kernel (contact_batch.hpp),
 // which gives each pair the bits of the scalar contact_force().
 //
-// The scan covers the near list only (build_near_list; no other listed pair can touch), across the rows of
-// the thread's range. It is branch-free in the touching test (which near pairs touch is random, so a
-// branch on it mispredicts often): every scanned pair writes its geometry into the next free lane and the
-// lane count advances only if the pair touches; with AVX-512, 8 entries at a time, the touching ones
-// compressed into the next lanes (near_scan_avx512, the same bits; the scan's share of a shear step
-// 21 % -> 14 %, perf). The bodies' state is loaded for the touching lanes only, in a second pass when the
-// batch is full.
+// The scan covers the near list only (build_near_list; no other listed pair can touch), in one loop across
+// the rows of the thread's range. It is branch-free in the touching test (which near pairs touch is
+// random, so a branch on it mispredicts often): every scanned pair writes its geometry into the next free
+// lane and the lane count advances only if the pair touches. The bodies' state is loaded for the touching
+// lanes only, in a second pass when the batch is full. (An AVX-512 scan, 8 entries at a time with the
+// positions gathered and the touching lanes compressed into the batch, was 5 % slower than this loop: this
+// machine's gathers cost more than the scalar loads they replace; not kept.)
 void stage_contact_forces(StepContext& c) {
   const Index n = c.n;
   const double dt = c.dt;
@@ -861,7 +861,7 @@ void stage_contact_forces(StepContext& c) {
   const PairSlots ps(c.nb);
   const Index* near_start = c.nb.near_start.data();
   const Index* near_row = c.nb.near_row.data();
-  const NearPair* near_pair = c.nb.near_pair.data();
+  const NeighbourData::NearPair* near_pair = c.nb.near_pair.data();
   const Index* near_work = c.nb.near_work.data();
   const Vec3* x = c.P.x.data();
   const double* radius = c.P.radius.data();
@@ -871,7 +871,6 @@ void stage_contact_forces(StepContext& c) {
   c.nb.row_torque.resize(static_cast<std::size_t>(n));
   Vec3* row_force = c.nb.row_force.data();
   Vec3* row_torque = c.nb.row_torque.data();
-  const bool vector_scan = near_scan_avx512_available();
   // The scan keeps its arrays and the lane count in locals of the region (firstprivate): shared variables
   // reach the region through memory, and every store to a lane made the compiler reload them (perf: the
   // loop carried the lane count through a store and a load, and reloaded five pointers per pair).
@@ -889,10 +888,18 @@ void stage_contact_forces(StepContext& c) {
       store_batch(c, ps, bodies, b);
       count = 0;
     };
-    // one near-list entry by the scalar scan (every entry without the vector scan; with it, the chunks
-    // that hold a periodic image and the last entries of a thread's range)
-    const auto scan_entry = [&](Index m) {
-      const NearPair e = near_pair[m];
+    const auto [first, last] = balanced_range(near_work, n, omp_get_thread_num(), omp_get_num_threads());
+    // the gather's sums start here: gravity, then row i's pairs as their batches are stored (a near pair
+    // that does not touch holds an exact zero, which changes no sum: the gather's bits)
+    for (Index i = first; i < last; ++i) {
+      row_force[i] = mass[i] * g;
+      row_torque[i] = Vec3::Zero();
+    }
+    // one loop over the near pairs of rows first .. last - 1, each entry with its row (a loop per row
+    // ended after 2.3 near pairs on average, and its exit branch mispredicted)
+    const Index m_end = near_start[last];
+    for (Index m = near_start[first]; m < m_end; ++m) {
+      const NeighbourData::NearPair e = near_pair[m];
       const Index i = near_row[m], p = e.slot, j = e.j;
       const Vec3 d = x[i] - pair_partner(c, x, j, e.image);
       const double rj = radius[j];
@@ -908,35 +915,6 @@ void stage_contact_forces(StepContext& c) {
       count = k + static_cast<int>(touching);
       if (!touching & (active[p] != 0)) open_pair(ps, p);  // the contact has just opened
       if (count == PairBatch::B) flush();
-    };
-    const auto [first, last] = balanced_range(near_work, n, omp_get_thread_num(), omp_get_num_threads());
-    // the gather's sums start here: gravity, then row i's pairs as their batches are stored (a near pair
-    // that does not touch holds an exact zero, which changes no sum: the gather's bits)
-    for (Index i = first; i < last; ++i) {
-      row_force[i] = mass[i] * g;
-      row_torque[i] = Vec3::Zero();
-    }
-    const NearScan scan{near_pair,
-                        near_row,
-                        x,
-                        radius,
-                        active,
-                        [](void* slots, Index p) { open_pair(*static_cast<const PairSlots*>(slots), p); },
-                        const_cast<PairSlots*>(&ps)};
-    const Index m_end = near_start[last];
-    for (Index m = near_start[first]; m < m_end;) {
-      if (vector_scan && m + 8 <= m_end) {
-        if (count > PairBatch::B - 8) flush();
-        const Index next = near_scan_avx512(scan, m, m_end, b, bodies.pair, bodies.i, count);
-        if (count == PairBatch::B) flush();  // (a full batch: scan_entry expects room for a lane)
-        if (next == m) {                     // a chunk with a periodic image
-          for (const Index chunk_end = m + 8; m < chunk_end; ++m) scan_entry(m);
-        } else {
-          m = next;
-        }
-      } else {
-        scan_entry(m++);
-      }
     }
     if (count > 0) flush();
   }

@@ -25,7 +25,6 @@
 #include <string>
 #include <vector>
 
-#include "dem/contact_batch.hpp"
 #include "dem/contact_law.hpp"
 #include "dem/contact_params.hpp"
 #include "dem/particles.hpp"
@@ -105,10 +104,16 @@ struct NeighbourData {
   bool wall_groups_valid = false;
   bool wall_work_valid = false;  // wall_block_work (recounted with each near list)
   // the near list (NeighbourSettings::near_skin): row i's near pairs, in ascending slot order, are
-  // near_pair[near_start[i] .. near_start[i + 1]), the rows one after the other (the vector scan takes 8
-  // entries at a time across rows), and near_row[m] is entry m's row; not part of a checkpoint (rebuilt on
-  // demand). Each entry packs what the contact stage's scan reads of its pair slot (contact_batch.hpp)
-  using NearPair = dem::NearPair;
+  // near_pair[near_start[i] .. near_start[i + 1]), the rows one after the other (the contact stage scans
+  // them in one loop across rows), and near_row[m] is entry m's row; not part of a checkpoint (rebuilt on
+  // demand). Each entry packs what the contact stage's scan reads of its pair slot, so that the scan reads
+  // one stream instead of four arrays indexed by the slot
+  struct NearPair {
+    Index slot;   // pair slot p
+    Index j;      // pair_j[p]
+    Index col;    // pair_col[p]
+    Index image;  // pair_image[p]
+  };
   std::vector<Index> near_count;    // (n) scratch of the build: each row's near pairs
   std::vector<Index> near_start;    // (n + 1)
   std::vector<NearPair> near_pair;  // (P; the first near_start[n] used)

@@ -14,7 +14,6 @@
 #include <string>
 #include <vector>
 
-#include "dem/contact_batch.hpp"
 #include "dem/scene/scene.hpp"
 #include "dem/world.hpp"
 
@@ -139,21 +138,4 @@ TEST_CASE("state hash is identical when the thread count changes between steps (
   omp_set_num_threads(old);
   CHECK(w.threads.steps_at(3) > 0);
   CHECK(dem::state_hash(w) == one.hash);
-}
-
-TEST_CASE("state hash is identical with the vector scan of the near list and without it (1 and 2 threads)",
-          "[dem][determinism]") {
-  // contact_batch.hpp: the AVX-512 scan does the scalar scan's operations; without AVX-512 both runs take
-  // the scalar scan and the comparison says nothing (a warning says so)
-  if (!dem::near_scan_avx512_available()) WARN("no AVX-512 here: both runs use the scalar scan");
-  const Run& vector_1 = baseline();
-  const Run vector_2 = run_with_threads(2);
-  dem::enable_near_scan_avx512(false);
-  const Run scalar_1 = run_with_threads(1);
-  const Run scalar_2 = run_with_threads(2);
-  dem::enable_near_scan_avx512(true);
-  CHECK(scalar_1.pair_contact_steps >= 5000);
-  CHECK(vector_1.hash == scalar_1.hash);
-  CHECK(vector_2.hash == scalar_2.hash);
-  CHECK(vector_1.hash == vector_2.hash);
 }

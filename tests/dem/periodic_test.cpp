@@ -18,7 +18,6 @@
 
 #include "dem/averaging.hpp"
 #include "dem/checkpoint.hpp"
-#include "dem/contact_batch.hpp"
 #include "dem/walls.hpp"
 #include "dem/world.hpp"
 
@@ -319,13 +318,6 @@ TEST_CASE("periodic sector: bitwise identical for 1, 2 and 3 threads, and checkp
   const std::uint64_t h1 = dem::state_hash(a);
   CHECK(dem::state_hash(run(2, 400)) == h1);
   CHECK(dem::state_hash(run(3, 400)) == h1);
-  // the near list's vector scan (contact_batch.hpp; its chunks with an image go to the scalar scan) against
-  // the scalar scan alone
-  dem::enable_near_scan_avx512(false);
-  const std::uint64_t scalar_1 = dem::state_hash(run(1, 400)), scalar_2 = dem::state_hash(run(2, 400));
-  dem::enable_near_scan_avx512(true);
-  CHECK(scalar_1 == h1);
-  CHECK(scalar_2 == h1);
   // checkpoint after 250 steps, load, 150 more: the same state as 400 straight
   const auto path = (std::filesystem::temp_directory_path() / "ringshear_periodic_ckpt.ckpt").string();
   {
