@@ -737,6 +737,20 @@ void build_near_list(StepContext& c) {
     }
     near_col_count[j] = m - col_start[j];
   }
+  // compacted as the rows, each entry with its column's particle (the gather's one loop per chunk)
+  nb.near_col_start.resize(static_cast<std::size_t>(n) + 1);
+  Index* near_col_start = nb.near_col_start.data();
+  near_col_start[0] = 0;
+  for (Index j = 0; j < n; ++j) near_col_start[j + 1] = near_col_start[j] + near_col_count[j];
+  nb.near_col_particle.resize(static_cast<std::size_t>(near_col_start[n]));
+  Index* near_col_particle = nb.near_col_particle.data();
+  for (Index j = 0; j < n; ++j) {
+    const Index from = col_start[j], to = near_col_start[j];
+    for (Index k = 0; k < near_col_count[j]; ++k) {
+      near_col[to + k] = near_col[from + k];
+      near_col_particle[to + k] = j;
+    }
+  }
   nb.near_work.resize(static_cast<std::size_t>(n) + 1);
   nb.near_work[0] = 0;
   // a touching pair costs about 3 scanned ones (its lane's loads, the law and the stores: perf, shear)
@@ -927,15 +941,20 @@ struct WallLanes {
   Vec3 x[WallBatch::B], point[WallBatch::B];  // the ball's centre (or its image's) and the contact point
 };
 
+// Each wall candidate slot's ball (NeighbourData::wall_ball).
+void build_wall_ball(NeighbourData& nb, Index n) {
+  nb.wall_ball.resize(nb.wall_id.size());
+  for (Index i = 0; i < n; ++i)
+    for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) nb.wall_ball[q] = i;
+}
+
 // The candidate slots of each block of particles grouped by wall (NeighbourData::wall_group_*), a
 // counting sort of the slots by (block, wall) that keeps each group's slots ascending.
 void build_wall_groups(StepContext& c, Index nblk, std::size_t nw) {
   NeighbourData& nb = c.nb;
   const Index n = c.n;
   const std::size_t nq = nb.wall_id.size();
-  nb.wall_ball.resize(nq);
-  for (Index i = 0; i < n; ++i)
-    for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) nb.wall_ball[q] = i;
+  build_wall_ball(nb, n);
   const auto group = [&](std::size_t q) {
     return static_cast<std::size_t>(nb.wall_ball[q] / kWallBlock) * nw +
            static_cast<std::size_t>(nb.wall_id[q]);
@@ -1143,12 +1162,14 @@ bool stage_gather_integrate(StepContext& c) {
   // the compiler reload their data pointers
   const Vec3* row_force = c.nb.row_force.data();
   const Vec3* row_torque = c.nb.row_torque.data();
-  const Index* col_start = c.nb.col_start.data();
-  const Index* near_col_count = c.nb.near_col_count.data();
+  const Index* near_col_start = c.nb.near_col_start.data();
+  const Index* near_col_particle = c.nb.near_col_particle.data();
   const Index* near_col = c.nb.near_col.data();
   const NeighbourData::ColumnLoad* col_load = c.nb.col_load.data();
   const Index* wall_start = c.nb.wall_start.data();
   const std::int8_t* wall_image = c.nb.wall_image.data();
+  if (c.nb.wall_ball.size() != c.nb.wall_id.size()) build_wall_ball(c.nb, n);  // (the walls stage's)
+  const Index* wall_ball = c.nb.wall_ball.data();
   const Vec3* wall_force = c.nb.wall_force.data();
   const Vec3* wall_torque = c.nb.wall_torque.data();
   const double* inv_mass = c.P.inv_mass.data();
@@ -1163,10 +1184,10 @@ bool stage_gather_integrate(StepContext& c) {
   const Index* gather_work = c.nb.gather_work.data();
   // split by gather_work, not by count: after the sort by cell the low slots are the bottom of the
   // specimen, and in a deposit only they carry contacts (perf: one thread waited 12 % of the time)
-#pragma omp parallel reduction(||                                                                  \
-                               : bad) if (n >= kParallelMin) num_threads(c.w.threads.team())       \
-    firstprivate(row_force, row_torque, col_start, near_col_count, near_col, col_load, wall_start, \
-                 wall_image, wall_force, wall_torque, inv_mass, inv_inertia, x, v, w, f, t)
+#pragma omp parallel reduction(||                                                                          \
+                               : bad) if (n >= kParallelMin) num_threads(c.w.threads.team())               \
+    firstprivate(row_force, row_torque, near_col_start, near_col_particle, near_col, col_load, wall_start, \
+                 wall_image, wall_ball, wall_force, wall_torque, inv_mass, inv_inertia, x, v, w, f, t)
   {
     const auto [first, last] = balanced_range(gather_work, n, omp_get_thread_num(), omp_get_num_threads());
     // in chunks that stay in the L1 cache: each particle's net force and torque, then the chunk's update
@@ -1174,29 +1195,31 @@ bool stage_gather_integrate(StepContext& c) {
     constexpr Index kChunk = 256;
     for (Index c0 = first; c0 < last; c0 += kChunk) {
       const Index c1 = std::min(last, c0 + kChunk);
+      // gravity and the row's touching pairs, summed by the contact stage (store_batch) in slot order:
+      // the other near pairs carry no load, and adding an exact zero changes no sum (but the sign of a
+      // zero, which a gravity without a -0 component never makes). Then, in i's frame, the column loads
+      // in column order and the wall contacts in candidate order: each in one loop over the chunk's
+      // entries, with each entry's particle (a loop per particle ended after 2.3 column loads and 0.4
+      // wall candidates on average, and its exit branch mispredicted)
       for (Index i = c0; i < c1; ++i) {
-        // gravity and the row's touching pairs, summed by the contact stage (store_batch) in slot order:
-        // the other near pairs carry no load, and adding an exact zero changes no sum (but the sign of a
-        // zero, which a gravity without a -0 component never makes)
-        Vec3 F = row_force[i];
-        Vec3 T = row_torque[i];
-        const Index k_end = col_start[i] + near_col_count[i];
-        for (Index k = col_start[i]; k < k_end; ++k) {  // in i's frame
-          const NeighbourData::ColumnLoad& l = col_load[near_col[k]];
-          F -= l.force_i;
-          T += l.torque;
+        f[i] = row_force[i];
+        t[i] = row_torque[i];
+      }
+      for (Index k = near_col_start[c0]; k < near_col_start[c1]; ++k) {
+        const Index i = near_col_particle[k];
+        const NeighbourData::ColumnLoad& l = col_load[near_col[k]];
+        f[i] -= l.force_i;
+        t[i] += l.torque;
+      }
+      for (Index q = wall_start[c0]; q < wall_start[c1]; ++q) {
+        const Index i = wall_ball[q];
+        if (const int s = wall_image[q]; s != 0) {
+          f[i] += rot(R, -s) * wall_force[q];
+          t[i] += rot(R, -s) * wall_torque[q];
+        } else {
+          f[i] += wall_force[q];
+          t[i] += wall_torque[q];
         }
-        for (Index q = wall_start[i]; q < wall_start[i + 1]; ++q) {
-          if (const int s = wall_image[q]; s != 0) {
-            F += rot(R, -s) * wall_force[q];
-            T += rot(R, -s) * wall_torque[q];
-          } else {
-            F += wall_force[q];
-            T += wall_torque[q];
-          }
-        }
-        f[i] = F;
-        t[i] = T;
       }
       if (move) {
         bad |= leapfrog_update(c0, c1, dt, alpha, f, t, inv_mass, inv_inertia, x, v, w);

@@ -118,7 +118,6 @@ struct NeighbourData {
   std::vector<Index> near_start;    // (n + 1)
   std::vector<NearPair> near_pair;  // (P; the first near_start[n] used)
   std::vector<Index> near_row;      // (near_start[n])
-  // and column j's near column slots, ascending: near_col[col_start[j] .. col_start[j] + near_col_count[j])
   // the work of each row's share of the contact stage, cumulated: near_work[i] = sum over rows k < i of
   // (near_count[k] + 2 near_touching[k] + 1), near_touching[k] the pairs of row k touching at the build;
   // (n + 1) entries. The stage splits the rows into contiguous ranges of equal work.
@@ -127,8 +126,12 @@ struct NeighbourData {
   // the same for the gather: per particle 2 (its integration) + its near column slots + its wall
   // candidates, cumulated ((n + 1) entries; built with the near list)
   std::vector<Index> gather_work;
-  std::vector<Index> near_col_count;      // (n)
-  std::vector<Index> near_col;            // (P)
+  // and column j's near column slots, ascending, compacted as the rows: near_col[near_col_start[j] ..
+  // near_col_start[j + 1]), and near_col_particle[k] is entry k's column (its particle j)
+  std::vector<Index> near_col_count;      // (n) scratch of the build
+  std::vector<Index> near_col_start;      // (n + 1)
+  std::vector<Index> near_col;            // (P; the first near_col_start[n] used)
+  std::vector<Index> near_col_particle;   // (near_col_start[n])
   std::vector<std::uint8_t> col_is_near;  // (P, column order) scratch of the build
   std::vector<Vec3> x_near_ref;           // positions at its last build
   // per particle, this step (the contact stage writes them, the gather continues the sums): its gravity
