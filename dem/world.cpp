@@ -669,6 +669,26 @@ Vec3 pair_partner(const StepContext& c, const Vec3* x, Index j, int s) {
   return s == 0 ? x[j] : c.w.periodic.rotate_point(rot(c.R, s), x[j]);
 }
 
+// Lists 0 .. n-1 whose first count[i] entries start at start[i] in `entries`, moved together one after the
+// other: list i's entries then are entries[out_start[i] .. out_start[i + 1]), and owner[k] is entry k's list.
+// In place (no entry moves up: a list's new start is at most its old one, as count[i] <= start[i + 1] -
+// start[i]).
+template <class T>
+void compact_lists(Index n, const Index* start, const Index* count, T* entries, std::vector<Index>& out_start,
+                   std::vector<Index>& owner) {
+  out_start.resize(static_cast<std::size_t>(n) + 1);
+  out_start[0] = 0;
+  for (Index i = 0; i < n; ++i) out_start[i + 1] = out_start[i] + count[i];
+  owner.resize(static_cast<std::size_t>(out_start[n]));
+  for (Index i = 0; i < n; ++i) {
+    const Index from = start[i], to = out_start[i];
+    for (Index k = 0; k < count[i]; ++k) {
+      entries[to + k] = entries[from + k];
+      owner[to + k] = i;
+    }
+  }
+}
+
 // The near list: of each row's listed pairs, those within near_skin of touching now. A listed pair left
 // out cannot touch before the next build (neither body moves by more than near_skin / 2 until then); if it
 // touched in the last step it has opened now, and is reset as the contact stage resets an opening contact.
@@ -710,21 +730,8 @@ void build_near_list(StepContext& c) {
     near_count[i] = m - row_start[i];
     near_touching[i] = touching;
   }
-  // the rows' near pairs moved together, one row after the other (a row's entries never move up: its
-  // start there is at most its row_start)
-  nb.near_start.resize(static_cast<std::size_t>(n) + 1);
-  Index* near_start = nb.near_start.data();
-  near_start[0] = 0;
-  for (Index i = 0; i < n; ++i) near_start[i + 1] = near_start[i] + near_count[i];
-  nb.near_row.resize(static_cast<std::size_t>(near_start[n]));
-  Index* near_row = nb.near_row.data();
-  for (Index i = 0; i < n; ++i) {
-    const Index from = row_start[i], to = near_start[i];
-    for (Index k = 0; k < near_count[i]; ++k) {
-      near_pair[to + k] = near_pair[from + k];
-      near_row[to + k] = i;
-    }
-  }
+  // the rows' near pairs moved together, one row after the other (the contact stage's one loop)
+  compact_lists(n, row_start, near_count, near_pair, nb.near_start, nb.near_row);
   const Index* col_start = nb.col_start.data();
   Index* near_col_count = nb.near_col_count.data();
   Index* near_col = nb.near_col.data();
@@ -738,19 +745,7 @@ void build_near_list(StepContext& c) {
     near_col_count[j] = m - col_start[j];
   }
   // compacted as the rows, each entry with its column's particle (the gather's one loop per chunk)
-  nb.near_col_start.resize(static_cast<std::size_t>(n) + 1);
-  Index* near_col_start = nb.near_col_start.data();
-  near_col_start[0] = 0;
-  for (Index j = 0; j < n; ++j) near_col_start[j + 1] = near_col_start[j] + near_col_count[j];
-  nb.near_col_particle.resize(static_cast<std::size_t>(near_col_start[n]));
-  Index* near_col_particle = nb.near_col_particle.data();
-  for (Index j = 0; j < n; ++j) {
-    const Index from = col_start[j], to = near_col_start[j];
-    for (Index k = 0; k < near_col_count[j]; ++k) {
-      near_col[to + k] = near_col[from + k];
-      near_col_particle[to + k] = j;
-    }
-  }
+  compact_lists(n, col_start, near_col_count, near_col, nb.near_col_start, nb.near_col_particle);
   nb.near_work.resize(static_cast<std::size_t>(n) + 1);
   nb.near_work[0] = 0;
   // a touching pair costs about 3 scanned ones (its lane's loads, the law and the stores: perf, shear)
