@@ -936,20 +936,15 @@ struct WallLanes {
   Vec3 x[WallBatch::B], point[WallBatch::B];  // the ball's centre (or its image's) and the contact point
 };
 
-// Each wall candidate slot's ball (NeighbourData::wall_ball).
-void build_wall_ball(NeighbourData& nb, Index n) {
-  nb.wall_ball.resize(nb.wall_id.size());
-  for (Index i = 0; i < n; ++i)
-    for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) nb.wall_ball[q] = i;
-}
-
 // The candidate slots of each block of particles grouped by wall (NeighbourData::wall_group_*), a
 // counting sort of the slots by (block, wall) that keeps each group's slots ascending.
 void build_wall_groups(StepContext& c, Index nblk, std::size_t nw) {
   NeighbourData& nb = c.nb;
   const Index n = c.n;
   const std::size_t nq = nb.wall_id.size();
-  build_wall_ball(nb, n);
+  nb.wall_ball.resize(nq);  // each candidate slot's ball (also the gather's)
+  for (Index i = 0; i < n; ++i)
+    for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) nb.wall_ball[q] = i;
   const auto group = [&](std::size_t q) {
     return static_cast<std::size_t>(nb.wall_ball[q] / kWallBlock) * nw +
            static_cast<std::size_t>(nb.wall_id[q]);
@@ -1163,7 +1158,8 @@ bool stage_gather_integrate(StepContext& c) {
   const NeighbourData::ColumnLoad* col_load = c.nb.col_load.data();
   const Index* wall_start = c.nb.wall_start.data();
   const std::int8_t* wall_image = c.nb.wall_image.data();
-  if (c.nb.wall_ball.size() != c.nb.wall_id.size()) build_wall_ball(c.nb, n);  // (the walls stage's)
+  // (each candidate's ball: built with the wall groups by the walls stage, which runs first in every step;
+  // without walls there are no candidates, and the loop below reads none)
   const Index* wall_ball = c.nb.wall_ball.data();
   const Vec3* wall_force = c.nb.wall_force.data();
   const Vec3* wall_torque = c.nb.wall_torque.data();
