@@ -65,22 +65,29 @@ struct Keyed {
   std::int8_t image;  // the pair's (or wall contact's) periodic image shift when it was stored
 };
 
-// Histories sorted by key, with the start of each key's high half (a persistent particle id: the lower id
-// of a pair, the ball of a wall contact) in `start`, so that a lookup scans the few histories of one id
-// instead of a binary search over all of them (which was 1.5 % of a shear step, cache miss by cache miss).
+// Histories grouped by their key's high half (a persistent particle id: the lower id of a pair, the ball of
+// a wall contact), each group in the order the histories were listed, with each id's start in `start`, so
+// that a lookup scans the few histories of one id (a binary search over all of them was 1.5 % of a shear
+// step, cache miss by cache miss). Grouped by a counting sort (a comparison sort by key was 13 % of a
+// rebuild).
 struct KeyedIndex {
   std::vector<Keyed> v;
   std::vector<Index> start;  // (max id + 2)
   void sort_and_index(Index max_id) {
-    std::sort(v.begin(), v.end(), [](const Keyed& a, const Keyed& b) { return a.key < b.key; });
     start.assign(static_cast<std::size_t>(max_id) + 2, 0);
     for (const Keyed& k : v) ++start[static_cast<std::size_t>(k.key >> 32) + 1];
     for (std::size_t id = 0; id + 1 < start.size(); ++id) start[id + 1] += start[id];
+    std::vector<Keyed> grouped(v.size());
+    std::vector<Index> fill(start.begin(), start.end() - 1);
+    for (const Keyed& k : v)
+      grouped[static_cast<std::size_t>(fill[static_cast<std::size_t>(k.key >> 32)]++)] = k;
+    v.swap(grouped);
   }
   bool empty() const { return v.empty(); }
 };
 
-// The first history with this key (as std::lower_bound finds it), or none.
+// The first history with this key in its group (keys are unique but for a pair listed with two periodic
+// images of one body, which only a sector narrower than two interaction ranges allows), or none.
 const Keyed* find_history(const KeyedIndex& x, std::uint64_t key) {
   const auto id = static_cast<std::size_t>(key >> 32);
   if (id + 1 >= x.start.size()) return nullptr;
@@ -268,6 +275,9 @@ struct CellGrid {
   std::vector<std::size_t> cell_of;  // (n) cell of each slot
   std::vector<Index> cell_begin;     // (cells + 1) CSR over cells
   std::vector<Index> order;          // (n + images) points ordered by cell: slot k < n, image n + m
+  // after sort_by_cell: the slots of cell c are real_begin[c] .. real_begin[c + 1] - 1 (cells + 1; empty
+  // when the particles are not sorted), and in `order` they come first in the cell, before its images
+  std::vector<Index> real_begin;
   // periodic images of the particles near the faces (add_images): a particle within one interaction range
   // of face A is seen across face B as R^+1 x, and the other way round
   std::vector<std::int8_t> near;  // (n) bit 1: near face A, bit 2: near face B
@@ -359,6 +369,7 @@ void sort_by_cell(Particles& P, CellGrid& g) {
   for (Index k = 0; k < n; ++k) c2[k] = g.cell_of[g.order[k]];
   g.cell_of.swap(c2);
   for (Index k = 0; k < n; ++k) g.order[k] = k;
+  g.real_begin = g.cell_begin;
 }
 
 // Periodic: the images (of the particles' current slots) binned into the grid after the particles, so
@@ -384,35 +395,66 @@ void bin_images(const World& w, const ImageRotations& R, CellGrid& g) {
   for (Index k = 0; k < n + m; ++k) g.order[fill[cell_of[k]]++] = k;
 }
 
-// Ball-ball half list: count pass, then fill pass, both parallel over rows; each row sorted.
+// Ball-ball half list, parallel over rows; each row sorted by (j, image).
 void build_pair_list(World& w, const CellGrid& g) {
   const Particles& P = w.particles;
   NeighbourData& nb = w.nb;
   const Index n = P.size();
   const double skin = nb.skin;
-  auto for_each_neighbour = [&](Index i, auto&& fn) {
+  const bool sorted = !g.real_begin.empty();
+  using Found = std::vector<std::pair<Index, std::int8_t>>;
+  // Row i's pairs appended to buf. Sorted by cell, the slots j > i are those of i's cell after i and those
+  // of the later cells (the stencil's cells come in ascending order), so only they are tested, each
+  // appended branch-free (the test is random: a branch on it mispredicted), and they come out ascending;
+  // the images (periodic) are tested in every cell, and a row with one is sorted. Not sorted: every point
+  // of the 27 cells, and the row sorted.
+  const auto find_row = [&](Index i, Found& buf) {
+    const std::size_t row0 = buf.size();
     const Vec3& xi = P.x[i];
+    const double ri = P.radius[i];
     const std::int64_t cx = g.coord(xi, 0), cy = g.coord(xi, 1), cz = g.coord(xi, 2);
+    const std::size_t ci = g.index(cx, cy, cz);
+    bool any_image = false;
     for (std::int64_t z = std::max<std::int64_t>(cz - 1, 0); z <= std::min(cz + 1, g.dims[2] - 1); ++z)
       for (std::int64_t y = std::max<std::int64_t>(cy - 1, 0); y <= std::min(cy + 1, g.dims[1] - 1); ++y)
         for (std::int64_t x = std::max<std::int64_t>(cx - 1, 0); x <= std::min(cx + 1, g.dims[0] - 1); ++x) {
           const std::size_t c = g.index(x, y, z);
-          for (Index k = g.cell_begin[c]; k < g.cell_begin[c + 1]; ++k) {
+          Index k = g.cell_begin[c];
+          if (sorted) {
+            const Index real_end = g.real_begin[c + 1];
+            const Index first = c < ci ? real_end : std::max(g.real_begin[c], i + 1);
+            if (first < real_end) {
+              std::size_t used = buf.size();
+              buf.resize(used + static_cast<std::size_t>(real_end - first));
+              for (Index j = first; j < real_end; ++j) {
+                const double cut = ri + P.radius[j] + skin;
+                buf[used] = {j, std::int8_t{0}};
+                used += (P.x[j] - xi).squaredNorm() < cut * cut;
+              }
+              buf.resize(used);
+            }
+            k += g.real_begin[c + 1] - g.real_begin[c];  // the cell's images follow its slots
+          }
+          for (; k < g.cell_begin[c + 1]; ++k) {
             const Index pt = g.order[k];
             const Index j = pt < n ? pt : g.img_slot[pt - n];  // a particle, or an image of one
             if (j <= i) continue;
-            const double cut = P.radius[i] + P.radius[j] + skin;
+            const double cut = ri + P.radius[j] + skin;
             const Vec3& xj = pt < n ? P.x[j] : g.img_x[pt - n];
-            if ((xj - xi).squaredNorm() < cut * cut) fn(j, pt < n ? std::int8_t{0} : g.img_shift[pt - n]);
+            if ((xj - xi).squaredNorm() < cut * cut) {
+              buf.emplace_back(j, pt < n ? std::int8_t{0} : g.img_shift[pt - n]);
+              any_image |= pt >= n;
+            }
           }
         }
+    if (!sorted || any_image) std::sort(buf.begin() + static_cast<std::ptrdiff_t>(row0), buf.end());
   };
   // One pass over the cells: each thread takes a contiguous range of rows and keeps its rows' pairs, each
   // row sorted (a fixed order, independent of the cell traversal), until the row starts are known; then it
   // copies them into place. (Counting first and finding them again visited every cell twice.)
   nb.row_start.assign(n + 1, 0);
   const int team = n >= kParallelMin ? w.threads.team() : 1;
-  std::vector<std::vector<std::pair<Index, std::int8_t>>> found(static_cast<std::size_t>(team));
+  std::vector<Found> found(static_cast<std::size_t>(team));
 #pragma omp parallel if (n >= kParallelMin) num_threads(team)
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
@@ -421,8 +463,7 @@ void build_pair_list(World& w, const CellGrid& g) {
     auto& buf = found[static_cast<std::size_t>(t)];
     for (Index i = a; i < b; ++i) {
       const std::size_t row0 = buf.size();
-      for_each_neighbour(i, [&](Index j, std::int8_t s) { buf.emplace_back(j, s); });
-      std::sort(buf.begin() + static_cast<std::ptrdiff_t>(row0), buf.end());
+      find_row(i, buf);
       nb.row_start[i + 1] = static_cast<Index>(buf.size() - row0);
     }
 #pragma omp barrier
@@ -613,6 +654,7 @@ void rebuild_neighbours(World& w) {
   record_reference(w);
   w.nb.valid = true;
   w.nb.near_valid = false;
+  w.nb.slot_owners_valid = false;
   w.nb.wall_groups_valid = false;
   ++w.profile.rebuilds;
 }
@@ -669,93 +711,190 @@ Vec3 pair_partner(const StepContext& c, const Vec3* x, Index j, int s) {
   return s == 0 ? x[j] : c.w.periodic.rotate_point(rot(c.R, s), x[j]);
 }
 
-// Lists 0 .. n-1 whose first count[i] entries start at start[i] in `entries`, moved together one after the
-// other: list i's entries then are entries[out_start[i] .. out_start[i + 1]), and owner[k] is entry k's list.
-// In place (no entry moves up: a list's new start is at most its old one, as count[i] <= start[i + 1] -
-// start[i]).
-template <class T>
-void compact_lists(Index n, const Index* start, const Index* count, T* entries, std::vector<Index>& out_start,
-                   std::vector<Index>& owner) {
-  out_start.resize(static_cast<std::size_t>(n) + 1);
-  out_start[0] = 0;
-  for (Index i = 0; i < n; ++i) out_start[i + 1] = out_start[i] + count[i];
-  owner.resize(static_cast<std::size_t>(out_start[n]));
+// Each pair slot's row and each column slot's particle, for the near list's flat loops (rebuilt with the
+// lists; a loop per row there ended after 3.6 slots on average, and its exit branch mispredicted).
+void build_slot_owners(NeighbourData& nb, Index n) {
+  const Index npair = nb.row_start[n];
+  nb.pair_row.resize(static_cast<std::size_t>(npair));
+  nb.col_particle.resize(static_cast<std::size_t>(npair));
   for (Index i = 0; i < n; ++i) {
-    const Index from = start[i], to = out_start[i];
-    for (Index k = 0; k < count[i]; ++k) {
-      entries[to + k] = entries[from + k];
-      owner[to + k] = i;
+    for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p) nb.pair_row[p] = i;
+    for (Index k = nb.col_start[i]; k < nb.col_start[i + 1]; ++k) nb.col_particle[k] = i;
+  }
+  nb.slot_owners_valid = true;
+}
+
+// One thread's share of a flat compaction (FlatCompaction): its lists [a, b), their entries [ea, eb),
+// and what it kept of them and their work.
+struct CompactionShare {
+  Index a = 0, b = 0, ea = 0, eb = 0, kept = 0, work = 0;
+};
+
+// The kept entries of lists 0 .. n-1 that lie one after the other (list i's entries [start[i],
+// start[i + 1]), owner[e] the list of entry e), moved together in the same order, in one loop per thread
+// over its lists' entries (no loop per list). Inside a parallel region of `shares` threads:
+//   scan(t, visit)   thread t (its lists by count) calls visit(e, i, m) for its entries in order; visit
+//                    writes the output entry m for entry e of list i and returns {kept, work} (kept 0 or 1:
+//                    the next output is m + kept). Each thread writes from its first entry's index on,
+//                    so its outputs never reach past its own entries. Then out_start[i + 1] holds the
+//                    output index after list i's last entry and out_work[i + 1] the thread's work so far
+//                    (-1 for an empty list).
+//   close(move)      one thread (after a barrier): the threads' outputs moved down to follow each other
+//                    (move(from, to, count) for every output array), in thread order
+//   finish(t, extra) thread t (after a barrier): out_start[i] (n + 1 entries) the start of list i's kept
+//                    entries, out_work[i] the cumulated work of lists [0, i), each list's own plus
+//                    extra(i) (the work a list costs whatever it keeps)
+struct FlatCompaction {
+  Index n;
+  const Index* start;
+  const Index* owner;
+  Index* out_start;
+  Index* out_work;
+  std::vector<CompactionShare> share;
+  std::vector<Index> offset, work_offset;
+
+  FlatCompaction(Index n_, const Index* start_, const Index* owner_, Index* out_start_, Index* out_work_,
+                 int threads)
+      : n(n_),
+        start(start_),
+        owner(owner_),
+        out_start(out_start_),
+        out_work(out_work_),
+        share(static_cast<std::size_t>(threads)),
+        offset(static_cast<std::size_t>(threads) + 1),
+        work_offset(static_cast<std::size_t>(threads) + 1) {}
+
+  template <class Visit>
+  void scan(int t, Visit&& visit) {
+    CompactionShare& s = share[static_cast<std::size_t>(t)];
+    const auto nt = static_cast<std::int64_t>(share.size());
+    s.a = static_cast<Index>(static_cast<std::int64_t>(n) * t / nt);
+    s.b = static_cast<Index>(static_cast<std::int64_t>(n) * (t + 1) / nt);
+    s.ea = start[s.a];
+    s.eb = start[s.b];
+    for (Index i = s.a; i < s.b; ++i) out_start[i + 1] = -1;
+    Index m = s.ea, work = 0;
+    for (Index e = s.ea; e < s.eb; ++e) {
+      const Index i = owner[e];
+      const auto [kept, w] = visit(e, i, m);
+      m += kept;
+      work += w;
+      out_start[i + 1] = m;
+      out_work[i + 1] = work;
+    }
+    s.kept = m - s.ea;
+    s.work = work;
+  }
+
+  template <class Move, class Extra>
+  void close(Move&& move, Extra&& extra_of_range) {
+    out_start[0] = 0;
+    out_work[0] = 0;
+    for (std::size_t t = 0; t < share.size(); ++t) {
+      const CompactionShare& s = share[t];
+      offset[t + 1] = offset[t] + s.kept;
+      work_offset[t + 1] = work_offset[t] + s.work + extra_of_range(s.a, s.b);
+      if (s.kept > 0 && offset[t] != s.ea) move(s.ea, offset[t], s.kept);
     }
   }
-}
+
+  template <class Extra>
+  void finish(int t, Extra&& extra_through) {
+    const CompactionShare& s = share[static_cast<std::size_t>(t)];
+    const Index shift = s.ea - offset[static_cast<std::size_t>(t)];
+    const Index work0 = work_offset[static_cast<std::size_t>(t)];
+    Index end = offset[static_cast<std::size_t>(t)], work = 0;
+    for (Index i = s.a; i < s.b; ++i) {
+      const Index e = out_start[i + 1];
+      const bool listed = e >= 0;
+      end = listed ? e - shift : end;
+      work = listed ? out_work[i + 1] : work;
+      out_start[i + 1] = end;
+      out_work[i + 1] = work0 + work + extra_through(s.a, i);
+    }
+  }
+};
 
 // The near list: of each row's listed pairs, those within near_skin of touching now. A listed pair left
 // out cannot touch before the next build (neither body moves by more than near_skin / 2 until then); if it
 // touched in the last step it has opened now, and is reset as the contact stage resets an opening contact.
+// With it: the near column slots of each particle, and the work of each row (contact stage) and particle
+// (gather) for the threads' split.
 void build_near_list(StepContext& c) {
   NeighbourData& nb = c.nb;
   const Index n = c.n;
   nb.near_skin = std::min(nb.skin, c.w.neighbour.near_skin > 0.0 ? c.w.neighbour.near_skin : 0.1 * nb.skin);
-  nb.near_count.resize(static_cast<std::size_t>(n));
-  nb.near_pair.resize(nb.pair_j.size());
-  nb.near_col_count.resize(static_cast<std::size_t>(n));
-  nb.near_col.resize(nb.pair_j.size());
-  nb.col_is_near.resize(nb.pair_j.size());
+  if (!nb.slot_owners_valid) build_slot_owners(nb, n);
+  const auto npair = static_cast<std::size_t>(nb.row_start[n]);
+  nb.near_pair.resize(npair);
+  nb.near_row.resize(npair);
+  nb.near_col.resize(npair);
+  nb.near_col_particle.resize(npair);
+  nb.col_is_near.resize(npair);
+  nb.near_start.resize(static_cast<std::size_t>(n) + 1);
+  nb.near_work.resize(static_cast<std::size_t>(n) + 1);
+  nb.near_col_start.resize(static_cast<std::size_t>(n) + 1);
+  nb.gather_work.resize(static_cast<std::size_t>(n) + 1);
   std::uint8_t* col_is_near = nb.col_is_near.data();
   const PairSlots ps(nb);
-  const Index* row_start = nb.row_start.data();
-  Index* near_count = nb.near_count.data();
   NeighbourData::NearPair* near_pair = nb.near_pair.data();
+  Index* near_row = nb.near_row.data();
+  Index* near_col = nb.near_col.data();
+  Index* near_col_particle = nb.near_col_particle.data();
+  const Index* wall_start = nb.wall_start.data();
   const Vec3* x = c.P.x.data();
   const double* radius = c.P.radius.data();
   const double margin = nb.near_skin;
-  nb.near_touching.resize(static_cast<std::size_t>(n));
-  Index* near_touching = nb.near_touching.data();
-#pragma omp parallel for schedule(static) if (n >= kParallelMin) num_threads(c.w.threads.team())
-  for (Index i = 0; i < n; ++i) {
-    Index m = row_start[i], touching = 0;
-    for (Index p = row_start[i]; p < row_start[i + 1]; ++p) {
+  const int team = n >= kParallelMin ? c.w.threads.team() : 1;
+  FlatCompaction rows(n, nb.row_start.data(), nb.pair_row.data(), nb.near_start.data(), nb.near_work.data(),
+                      team);
+  FlatCompaction cols(n, nb.col_start.data(), nb.col_particle.data(), nb.near_col_start.data(),
+                      nb.gather_work.data(), team);
+#pragma omp parallel num_threads(team)
+  {
+    const int t = omp_get_thread_num();
+    // the rows: a pair costs the contact stage about 1 if near, 3 if touching (its lane's loads, the law
+    // and the stores: perf, shear), and a row 1
+    rows.scan(t, [&](Index p, Index i, Index m) -> std::pair<Index, Index> {
       const Index j = ps.pair_j[p];
       const double rs = radius[i] + radius[j], cut = rs + margin;
       const double d2 = (x[i] - pair_partner(c, x, j, ps.image[p])).squaredNorm();
-      const bool near = d2 < cut * cut;
-      touching += d2 < rs * rs;
-      // branch-free in `near` (random: a branch on it mispredicted); the entry written past the end of
-      // a row's near pairs is overwritten by the next one or left unused
+      const bool near = d2 < cut * cut, touching = d2 < rs * rs;
+      // branch-free in `near` (random: a branch on it mispredicted); an entry written past the last kept
+      // one is overwritten by the next or left unused
       near_pair[m] = {p, j, ps.pair_col[p], ps.image[p]};
-      m += static_cast<Index>(near);
-      if (!near && ps.active[p]) open_pair(ps, p);
+      near_row[m] = i;
+      if (!near & (ps.active[p] != 0)) open_pair(ps, p);  // (`&`: no branch on `near`)
       col_is_near[ps.pair_col[p]] = near;
-    }
-    near_count[i] = m - row_start[i];
-    near_touching[i] = touching;
+      return {static_cast<Index>(near), static_cast<Index>(near) + 2 * static_cast<Index>(touching)};
+    });
+#pragma omp barrier
+#pragma omp single
+    rows.close(
+        [&](Index from, Index to, Index count) {
+          std::copy(near_pair + from, near_pair + from + count, near_pair + to);
+          std::copy(near_row + from, near_row + from + count, near_row + to);
+        },
+        [](Index a, Index b) { return b - a; });
+    // (the single's barrier: every col_is_near written)
+    rows.finish(t, [](Index a, Index i) { return i - a + 1; });
+    // the columns: a particle costs the gather 2 (its integration), plus 1 per near column slot and wall
+    // candidate
+    cols.scan(t, [&](Index k, Index j, Index m) -> std::pair<Index, Index> {
+      near_col[m] = k;
+      near_col_particle[m] = j;
+      return {static_cast<Index>(col_is_near[k]), static_cast<Index>(col_is_near[k])};
+    });
+#pragma omp barrier
+#pragma omp single
+    cols.close(
+        [&](Index from, Index to, Index count) {
+          std::copy(near_col + from, near_col + from + count, near_col + to);
+          std::copy(near_col_particle + from, near_col_particle + from + count, near_col_particle + to);
+        },
+        [&](Index a, Index b) { return 2 * (b - a) + (wall_start[b] - wall_start[a]); });
+    cols.finish(t, [&](Index a, Index i) { return 2 * (i - a + 1) + (wall_start[i + 1] - wall_start[a]); });
   }
-  // the rows' near pairs moved together, one row after the other (the contact stage's one loop)
-  compact_lists(n, row_start, near_count, near_pair, nb.near_start, nb.near_row);
-  const Index* col_start = nb.col_start.data();
-  Index* near_col_count = nb.near_col_count.data();
-  Index* near_col = nb.near_col.data();
-#pragma omp parallel for schedule(static) if (n >= kParallelMin) num_threads(c.w.threads.team())
-  for (Index j = 0; j < n; ++j) {
-    Index m = col_start[j];
-    for (Index k = col_start[j]; k < col_start[j + 1]; ++k) {
-      near_col[m] = k;  // (branch-free, as the rows: m <= k, so within the column's slots)
-      m += static_cast<Index>(col_is_near[k]);
-    }
-    near_col_count[j] = m - col_start[j];
-  }
-  // compacted as the rows, each entry with its column's particle (the gather's one loop per chunk)
-  compact_lists(n, col_start, near_col_count, near_col, nb.near_col_start, nb.near_col_particle);
-  nb.near_work.resize(static_cast<std::size_t>(n) + 1);
-  nb.near_work[0] = 0;
-  // a touching pair costs about 3 scanned ones (its lane's loads, the law and the stores: perf, shear)
-  for (Index i = 0; i < n; ++i)
-    nb.near_work[i + 1] = nb.near_work[i] + near_count[i] + 2 * near_touching[i] + 1;
-  nb.gather_work.resize(static_cast<std::size_t>(n) + 1);
-  nb.gather_work[0] = 0;
-  for (Index i = 0; i < n; ++i)
-    nb.gather_work[i + 1] =
-        nb.gather_work[i] + 2 + near_col_count[i] + (nb.wall_start[i + 1] - nb.wall_start[i]);
   nb.x_near_ref = c.P.x;
   nb.near_valid = true;
   nb.wall_work_valid = false;  // the walls' split follows the touching candidates at the same pace

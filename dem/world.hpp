@@ -114,26 +114,26 @@ struct NeighbourData {
     Index col;    // pair_col[p]
     Index image;  // pair_image[p]
   };
-  std::vector<Index> near_count;    // (n) scratch of the build: each row's near pairs
   std::vector<Index> near_start;    // (n + 1)
   std::vector<NearPair> near_pair;  // (P; the first near_start[n] used)
-  std::vector<Index> near_row;      // (near_start[n])
+  std::vector<Index> near_row;      // (P; the first near_start[n] used)
   // the work of each row's share of the contact stage, cumulated: near_work[i] = sum over rows k < i of
-  // (near_count[k] + 2 near_touching[k] + 1), near_touching[k] the pairs of row k touching at the build;
-  // (n + 1) entries. The stage splits the rows into contiguous ranges of equal work.
+  // (its near pairs + 2 x its pairs touching at the build + 1); (n + 1) entries. The stage splits the rows
+  // into contiguous ranges of equal work.
   std::vector<Index> near_work;
-  std::vector<Index> near_touching;  // (n) scratch of the build: each row's touching pairs then
   // the same for the gather: per particle 2 (its integration) + its near column slots + its wall
   // candidates, cumulated ((n + 1) entries; built with the near list)
   std::vector<Index> gather_work;
   // and column j's near column slots, ascending, compacted as the rows: near_col[near_col_start[j] ..
   // near_col_start[j + 1]), and near_col_particle[k] is entry k's column (its particle j)
-  std::vector<Index> near_col_count;      // (n) scratch of the build
   std::vector<Index> near_col_start;      // (n + 1)
   std::vector<Index> near_col;            // (P; the first near_col_start[n] used)
-  std::vector<Index> near_col_particle;   // (near_col_start[n])
+  std::vector<Index> near_col_particle;   // (P; the first near_col_start[n] used)
   std::vector<std::uint8_t> col_is_near;  // (P, column order) scratch of the build
-  std::vector<Vec3> x_near_ref;           // positions at its last build
+  // each pair slot's row and each column slot's particle (the build's flat loops); rebuilt on demand
+  std::vector<Index> pair_row, col_particle;  // (P)
+  bool slot_owners_valid = false;
+  std::vector<Vec3> x_near_ref;  // positions at its last build
   // per particle, this step (the contact stage writes them, the gather continues the sums): its gravity
   // plus its row's pair forces, and its row's pair torques, summed in slot order
   std::vector<Vec3> row_force, row_torque;
