@@ -3,6 +3,12 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
 
 namespace dem {
 
@@ -17,14 +23,60 @@ bool ThreadGovernor::default_adaptive() {
 
 ThreadGovernor::ThreadGovernor() : adaptive_(default_adaptive_) {}
 
+int ThreadGovernor::procs_running(std::string_view proc_stat) {
+  constexpr std::string_view key = "\nprocs_running ";
+  const std::size_t at = proc_stat.find(key);
+  if (at == std::string_view::npos) return -1;
+  int n = 0;
+  for (std::size_t k = at + key.size(); k < proc_stat.size() && proc_stat[k] >= '0' && proc_stat[k] <= '9';
+       ++k)
+    n = 10 * n + (proc_stat[k] - '0');
+  return n;
+}
+
+bool ThreadGovernor::task_running(std::string_view task_stat) {
+  // "tid (name) S ...": the name may hold spaces and parentheses, the state follows the last ')'
+  const std::size_t close = task_stat.rfind(')');
+  return close != std::string_view::npos && close + 2 < task_stat.size() && task_stat[close + 2] == 'R';
+}
+
+namespace {
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+}  // namespace
+
+int ThreadGovernor::idle_cores(int readings) {
+  const int cores = omp_get_num_procs();
+  // the least of the readings, 2 ms apart: a short-lived process (a shell command, a compiler's start)
+  // must not count as a busy core
+  int others = -1;
+  for (int k = 0; k < std::max(1, readings); ++k) {
+    if (k > 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    const int all = procs_running(read_text("/proc/stat"));
+    if (all < 0) return cores;
+    int own = 0;
+    std::error_code ec;
+    for (const auto& task : std::filesystem::directory_iterator("/proc/self/task", ec))
+      own += task_running(read_text((task.path() / "stat").string()));
+    others = others < 0 ? std::max(0, all - own) : std::min(others, std::max(0, all - own));
+  }
+  return cores - others;
+}
+
 void ThreadGovernor::start(int max_threads) {
   max_ = std::max(1, max_threads);
-  current_ = running_ = max_;
+  // as many as there are idle cores (read only when adaptive: a fixed count does not need it)
+  current_ = running_ = adaptive_ && max_ > 1 && load_probe_ ? std::clamp(load_probe_(3), 1, max_) : max_;
   probing_ = false;
   probe_up_ = false;
   steps_in_window_ = 0;
   window_s_ = 0.0;
   windows_since_probe_ = 0;
+  off_windows_ = 0;
   interval_ = kFirstInterval;
   last_current_ = settled_ = 0.0;
 }
@@ -85,14 +137,28 @@ void ThreadGovernor::end_window(double per_step) {
   last_current_ = per_step;
   if (settled_ <= 0.0) settled_ = per_step;
   ++windows_since_probe_;
-  const bool drifted = per_step > kDrift * settled_ || per_step * kDrift < settled_;
-  if (drifted) {  // the machine changed: judge again from here
+  // the machine changed when two windows in a row were off by kDrift: one slow window is not a change
+  // (on 2 cores, a checkpoint written beside the steps made single windows 1.85x slower: probes for nothing)
+  const bool off = per_step > kDrift * settled_ || per_step * kDrift < settled_;
+  off_windows_ = off ? off_windows_ + 1 : 0;
+  const bool drifted = off_windows_ >= 2;
+  if (drifted) {  // judge again from here
     settled_ = per_step;
     interval_ = kMinInterval;
+    off_windows_ = 0;
   }
   if (drifted || windows_since_probe_ >= interval_) {
     const int a = alternative();
-    if (a != current_) {
+    // a probe that the load rules out is skipped as if it had lost: fewer threads cannot win while no other
+    // process keeps one of the current count's cores busy, more threads cannot while fewer cores than that
+    // are idle (on an idle machine the probes of 1 thread cost a 2-thread benchmark of 8060 steps 5 %;
+    // beside a busy process those of 2 threads cost 4 %); but a probe is made every kMaxInterval windows
+    // whatever the load says, and when the time per step drifted
+    const bool futile = a != current_ && !drifted && interval_ < kMaxInterval && load_probe_ &&
+                        (a < current_ ? load_probe_(1) >= current_ : load_probe_(1) < a);
+    if (futile) {
+      interval_ = std::min(kMaxInterval, 2 * interval_);
+    } else if (a != current_) {
       probing_ = true;
       running_ = a;
     }

@@ -42,7 +42,8 @@ Run run_with_threads(int threads, bool perturb = false) {
   const int old = omp_get_max_threads();
   omp_set_num_threads(threads);
   static const dem::World loaded = dem::scene::load_scene(scene_path("cloud_ring_determinism.toml")).world;
-  dem::World w = loaded;  // a fresh copy of the initial state for every run
+  dem::World w = loaded;          // a fresh copy of the initial state for every run
+  w.threads.set_adaptive(false);  // exactly `threads` threads, whatever the machine's load
   // one ulp of the x position of a ball of the compressed layer (id 14, in contact from step 0)
   if (perturb) w.particles.x[14].x() = std::nextafter(w.particles.x[14].x(), 1.0);
   Run r;

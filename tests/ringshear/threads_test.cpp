@@ -16,6 +16,7 @@
 
 #include "dem/ringshear/config_toml.hpp"
 #include "dem/ringshear/run_case.hpp"
+#include "dem/thread_governor.hpp"
 
 namespace fs = std::filesystem;
 using namespace dem::ringshear;
@@ -54,10 +55,15 @@ RingShearConfig short_1100_ball_case() {
 CaseResult run_on(int threads, const RingShearConfig& cfg, const fs::path& root) {
   const int old = omp_get_max_threads();
   omp_set_num_threads(threads);
+  // exactly `threads` threads, whatever the machine's load (the adaptive count would start lower beside
+  // the other tests ctest runs)
+  const bool adaptive = dem::ThreadGovernor::default_adaptive();
+  dem::ThreadGovernor::set_default_adaptive(false);
   CaseOptions opt;
   opt.out_root = (root / "out").string();
   opt.cache_dir = (root / "specimens").string();  // each run prepares its own specimen
   CaseResult r = run_case(cfg, opt);
+  dem::ThreadGovernor::set_default_adaptive(adaptive);
   omp_set_num_threads(old);
   return r;
 }
