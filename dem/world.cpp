@@ -850,6 +850,13 @@ void build_near_list(StepContext& c) {
                       team);
   FlatCompaction cols(n, nb.col_start.data(), nb.col_particle.data(), nb.near_col_start.data(),
                       nb.gather_work.data(), team);
+  // a compaction's move of its two output arrays (FlatCompaction::close)
+  const auto move_down = [](auto* a, auto* b) {
+    return [=](Index from, Index to, Index count) {
+      std::copy(a + from, a + from + count, a + to);
+      std::copy(b + from, b + from + count, b + to);
+    };
+  };
 #pragma omp parallel num_threads(team)
   {
     const int t = omp_get_thread_num();
@@ -870,12 +877,7 @@ void build_near_list(StepContext& c) {
     });
 #pragma omp barrier
 #pragma omp single
-    rows.close(
-        [&](Index from, Index to, Index count) {
-          std::copy(near_pair + from, near_pair + from + count, near_pair + to);
-          std::copy(near_row + from, near_row + from + count, near_row + to);
-        },
-        [](Index a, Index b) { return b - a; });
+    rows.close(move_down(near_pair, near_row), [](Index a, Index b) { return b - a; });
     // (the single's barrier: every col_is_near written)
     rows.finish(t, [](Index a, Index i) { return i - a + 1; });
     // the columns: a particle costs the gather 2 (its integration), plus 1 per near column slot and wall
@@ -887,12 +889,8 @@ void build_near_list(StepContext& c) {
     });
 #pragma omp barrier
 #pragma omp single
-    cols.close(
-        [&](Index from, Index to, Index count) {
-          std::copy(near_col + from, near_col + from + count, near_col + to);
-          std::copy(near_col_particle + from, near_col_particle + from + count, near_col_particle + to);
-        },
-        [&](Index a, Index b) { return 2 * (b - a) + (wall_start[b] - wall_start[a]); });
+    cols.close(move_down(near_col, near_col_particle),
+               [&](Index a, Index b) { return 2 * (b - a) + (wall_start[b] - wall_start[a]); });
     cols.finish(t, [&](Index a, Index i) { return 2 * (i - a + 1) + (wall_start[i + 1] - wall_start[a]); });
   }
   nb.x_near_ref = c.P.x;
