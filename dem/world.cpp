@@ -732,18 +732,23 @@ struct CompactionShare {
 
 // The kept entries of lists 0 .. n-1 that lie one after the other (list i's entries [start[i],
 // start[i + 1]), owner[e] the list of entry e), moved together in the same order, in one loop per thread
-// over its lists' entries (no loop per list). Inside a parallel region of `shares` threads:
+// over its lists' entries (no loop per list). Inside a parallel region of as many threads as the
+// constructor was given:
 //   scan(t, visit)   thread t (its lists by count) calls visit(e, i, m) for its entries in order; visit
 //                    writes the output entry m for entry e of list i and returns {kept, work} (kept 0 or 1:
 //                    the next output is m + kept). Each thread writes from its first entry's index on,
 //                    so its outputs never reach past its own entries. Then out_start[i + 1] holds the
 //                    output index after list i's last entry and out_work[i + 1] the thread's work so far
 //                    (-1 for an empty list).
-//   close(move)      one thread (after a barrier): the threads' outputs moved down to follow each other
-//                    (move(from, to, count) for every output array), in thread order
-//   finish(t, extra) thread t (after a barrier): out_start[i] (n + 1 entries) the start of list i's kept
-//                    entries, out_work[i] the cumulated work of lists [0, i), each list's own plus
-//                    extra(i) (the work a list costs whatever it keeps)
+//   close(move, extra_of_range)
+//                    one thread (after a barrier): the threads' outputs moved down to follow each other
+//                    (move(from, to, count) moves every output array), in thread order; extra_of_range(a, b)
+//                    is the work lists [a, b) cost whatever they keep
+//   finish(t, extra_through)
+//                    thread t (after a barrier): out_start[i] (n + 1 entries) the start of list i's kept
+//                    entries, out_work[i] the cumulated work of lists [0, i), their entries' work plus what
+//                    they cost whatever they keep (extra_through(a, i): that of lists [a, i], a thread's
+//                    first)
 struct FlatCompaction {
   Index n;
   const Index* start;
