@@ -711,16 +711,20 @@ Vec3 pair_partner(const StepContext& c, const Vec3* x, Index j, int s) {
   return s == 0 ? x[j] : c.w.periodic.rotate_point(rot(c.R, s), x[j]);
 }
 
+// The owner of every entry of lists 0 .. n-1 laid out one after the other (list i's entries [start[i],
+// start[i + 1])): owner[e] = i. What lets a pass over the entries run as one flat loop (a loop per list
+// ended after a few entries, and its exit branch mispredicted).
+void list_owners(const std::vector<Index>& start, Index n, std::vector<Index>& owner) {
+  owner.resize(static_cast<std::size_t>(start[n]));
+  for (Index i = 0; i < n; ++i)
+    for (Index e = start[i]; e < start[i + 1]; ++e) owner[e] = i;
+}
+
 // Each pair slot's row and each column slot's particle, for the near list's flat loops (rebuilt with the
-// lists; a loop per row there ended after 3.6 slots on average, and its exit branch mispredicted).
+// lists; 3.6 slots per row on average).
 void build_slot_owners(NeighbourData& nb, Index n) {
-  const Index npair = nb.row_start[n];
-  nb.pair_row.resize(static_cast<std::size_t>(npair));
-  nb.col_particle.resize(static_cast<std::size_t>(npair));
-  for (Index i = 0; i < n; ++i) {
-    for (Index p = nb.row_start[i]; p < nb.row_start[i + 1]; ++p) nb.pair_row[p] = i;
-    for (Index k = nb.col_start[i]; k < nb.col_start[i + 1]; ++k) nb.col_particle[k] = i;
-  }
+  list_owners(nb.row_start, n, nb.pair_row);
+  list_owners(nb.col_start, n, nb.col_particle);
   nb.slot_owners_valid = true;
 }
 
@@ -1084,9 +1088,7 @@ void build_wall_groups(StepContext& c, Index nblk, std::size_t nw) {
   NeighbourData& nb = c.nb;
   const Index n = c.n;
   const std::size_t nq = nb.wall_id.size();
-  nb.wall_ball.resize(nq);  // each candidate slot's ball (also the gather's)
-  for (Index i = 0; i < n; ++i)
-    for (Index q = nb.wall_start[i]; q < nb.wall_start[i + 1]; ++q) nb.wall_ball[q] = i;
+  list_owners(nb.wall_start, n, nb.wall_ball);  // each candidate slot's ball (also the gather's)
   const auto group = [&](std::size_t q) {
     return static_cast<std::size_t>(nb.wall_ball[q] / kWallBlock) * nw +
            static_cast<std::size_t>(nb.wall_id[q]);
